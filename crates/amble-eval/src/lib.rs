@@ -1,0 +1,1 @@
+//! amble-eval: Closed-loop simulation and the metrics of METRICS.md.

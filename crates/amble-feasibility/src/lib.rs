@@ -1,0 +1,1 @@
+//! amble-feasibility: Feasibility checks per reason and collision with parry2d.

@@ -1,0 +1,1 @@
+//! amble-momentum: Momentum-aware local trajectory optimisation (batched LQ with faer, QP polish with clarabel).

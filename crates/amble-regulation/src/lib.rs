@@ -1,0 +1,1 @@
+//! amble-regulation: Endpoint regulation: evenly spaced terminal states in a bounded deviation region.

@@ -1,0 +1,1 @@
+//! amble-sampling: Quartic/quintic polynomials and trajectory clusters in the Frenet frame.

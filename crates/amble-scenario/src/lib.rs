@@ -1,0 +1,1 @@
+//! amble-scenario: Loaders for CommonRoad XML and the Amble walkway format.

@@ -1,0 +1,625 @@
+//! The planning world as plain data: reference path, corridor, obstacles and
+//! their motion, surface irregularity `β(s)`, and the task (start, goal).
+//!
+//! Loaders (`amble-scenario`) build these; planners and checkers read them.
+//! Nothing here does I/O.
+
+use amble_path::{CartesianState, ReferencePath};
+
+/// A pose in the plane: position (m) and heading (rad).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Pose {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub theta: f64,
+}
+
+impl Pose {
+    /// Maps a point from this pose's local frame to the world frame.
+    #[must_use]
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.theta.sin_cos();
+        [self.x + c * p[0] - s * p[1], self.y + s * p[0] + c * p[1]]
+    }
+
+    /// Composes `self ∘ other` (other expressed in self's frame).
+    #[must_use]
+    pub fn compose(&self, other: &Pose) -> Pose {
+        let p = self.apply([other.x, other.y]);
+        Pose {
+            x: p[0],
+            y: p[1],
+            theta: self.theta + other.theta,
+        }
+    }
+}
+
+/// A closed interval `[start, end]`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Interval {
+    /// Lower end.
+    pub start: f64,
+    /// Upper end.
+    pub end: f64,
+}
+
+impl Interval {
+    /// Whether `v` lies in the interval.
+    #[must_use]
+    pub fn contains(&self, v: f64) -> bool {
+        v >= self.start && v <= self.end
+    }
+
+    /// Midpoint.
+    #[must_use]
+    pub fn mid(&self) -> f64 {
+        0.5 * (self.start + self.end)
+    }
+}
+
+/// A planar shape in a local frame (an obstacle's body frame, or the world
+/// frame for goal regions).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Shape {
+    /// Rectangle of `length` (along its own x) × `width`, centred at
+    /// `center`, rotated by `orientation`.
+    Rectangle {
+        /// Extent along the rectangle's own x axis, m.
+        length: f64,
+        /// Extent along its y axis, m.
+        width: f64,
+        /// Centre in the local frame, m.
+        center: [f64; 2],
+        /// Rotation in the local frame, rad.
+        orientation: f64,
+    },
+    /// Circle.
+    Circle {
+        /// Radius, m.
+        radius: f64,
+        /// Centre in the local frame, m.
+        center: [f64; 2],
+    },
+    /// Simple polygon (vertices in order; not necessarily convex).
+    Polygon {
+        /// Vertices in the local frame, m.
+        points: Vec<[f64; 2]>,
+    },
+}
+
+impl Shape {
+    /// Polygon vertices of the shape (a circle as a regular 16-gon that
+    /// circumscribes it), in the local frame.
+    #[must_use]
+    pub fn vertices(&self) -> Vec<[f64; 2]> {
+        match self {
+            Shape::Rectangle {
+                length,
+                width,
+                center,
+                orientation,
+            } => {
+                let pose = Pose {
+                    x: center[0],
+                    y: center[1],
+                    theta: *orientation,
+                };
+                let (l, w) = (0.5 * length, 0.5 * width);
+                [[l, w], [-l, w], [-l, -w], [l, -w]]
+                    .iter()
+                    .map(|p| pose.apply(*p))
+                    .collect()
+            }
+            Shape::Circle { radius, center } => {
+                let n = 16;
+                let r = radius / (std::f64::consts::PI / n as f64).cos();
+                (0..n)
+                    .map(|i| {
+                        let a = std::f64::consts::TAU * i as f64 / n as f64;
+                        [center[0] + r * a.cos(), center[1] + r * a.sin()]
+                    })
+                    .collect()
+            }
+            Shape::Polygon { points } => points.clone(),
+        }
+    }
+
+    /// Distance from the local origin to the farthest point of the shape.
+    #[must_use]
+    pub fn bounding_radius(&self) -> f64 {
+        match self {
+            Shape::Circle { radius, center } => center[0].hypot(center[1]) + radius,
+            _ => self
+                .vertices()
+                .iter()
+                .map(|p| p[0].hypot(p[1]))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether the local point `p` lies inside the shape (boundary included).
+    #[must_use]
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        match self {
+            Shape::Rectangle {
+                length,
+                width,
+                center,
+                orientation,
+            } => {
+                let (s, c) = orientation.sin_cos();
+                let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+                let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+                lx.abs() <= 0.5 * length && ly.abs() <= 0.5 * width
+            }
+            Shape::Circle { radius, center } => {
+                (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius
+            }
+            Shape::Polygon { points } => point_in_polygon(points, p),
+        }
+    }
+}
+
+/// Even–odd point-in-polygon test.
+#[must_use]
+pub fn point_in_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let n = poly.len();
+    if n < 3 {
+        return false;
+    }
+    let mut inside = false;
+    let mut j = n - 1;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] <= x {
+                inside = !inside;
+            }
+        }
+        j = i;
+    }
+    inside
+}
+
+/// What kind of thing an obstacle is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum ObstacleKind {
+    /// Never moves (parked car, bollard, bench, wall).
+    Static,
+    /// Moves along a recorded or predicted trajectory (vehicle, cyclist).
+    Dynamic,
+    /// A pedestrian (moves; the assistive planner keeps a wider berth).
+    Pedestrian,
+}
+
+/// One sample of an obstacle's trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TimedPose {
+    /// Time, s.
+    pub t: f64,
+    /// Pose at that time.
+    pub pose: Pose,
+    /// Speed along the heading, m/s.
+    pub v: f64,
+}
+
+/// How an obstacle moves.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Motion {
+    /// Fixed pose for all time.
+    Static(Pose),
+    /// Samples strictly increasing in time; present only within their span.
+    Trajectory(Vec<TimedPose>),
+}
+
+/// An obstacle: a group of shapes in its body frame, and its motion.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Obstacle {
+    /// Identifier from the source file.
+    pub id: i64,
+    /// Static, dynamic or pedestrian.
+    pub kind: ObstacleKind,
+    /// The source's type label (`car`, `bollard`, `pedestrian`, …).
+    pub label: String,
+    /// Shapes in the body frame (a union).
+    pub shapes: Vec<Shape>,
+    /// Motion over time.
+    pub motion: Motion,
+}
+
+/// Pose and Cartesian velocity of an obstacle at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleState {
+    /// Pose.
+    pub pose: Pose,
+    /// Velocity `[vx, vy]`, m/s.
+    pub velocity: [f64; 2],
+}
+
+impl Obstacle {
+    /// Pose and velocity at time `t` (linear interpolation between samples;
+    /// `None` before the first or after the last sample of a trajectory).
+    #[must_use]
+    pub fn state_at(&self, t: f64) -> Option<ObstacleState> {
+        match &self.motion {
+            Motion::Static(pose) => Some(ObstacleState {
+                pose: *pose,
+                velocity: [0.0, 0.0],
+            }),
+            Motion::Trajectory(samples) => {
+                let first = samples.first()?;
+                let last = samples.last()?;
+                const EPS: f64 = 1e-9;
+                if t < first.t - EPS || t > last.t + EPS {
+                    return None;
+                }
+                let i = samples
+                    .partition_point(|p| p.t <= t)
+                    .clamp(1, samples.len().max(2) - 1);
+                if samples.len() == 1 {
+                    let (s, c) = first.pose.theta.sin_cos();
+                    return Some(ObstacleState {
+                        pose: first.pose,
+                        velocity: [first.v * c, first.v * s],
+                    });
+                }
+                let (a, b) = (&samples[i - 1], &samples[i]);
+                let w = ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0);
+                let dth = amble_path::wrap_angle(b.pose.theta - a.pose.theta);
+                let theta = a.pose.theta + w * dth;
+                let v = a.v + w * (b.v - a.v);
+                let (s, c) = theta.sin_cos();
+                Some(ObstacleState {
+                    pose: Pose {
+                        x: a.pose.x + w * (b.pose.x - a.pose.x),
+                        y: a.pose.y + w * (b.pose.y - a.pose.y),
+                        theta,
+                    },
+                    velocity: [v * c, v * s],
+                })
+            }
+        }
+    }
+
+    /// Largest distance from the body origin to any point of its shapes, m.
+    #[must_use]
+    pub fn bounding_radius(&self) -> f64 {
+        self.shapes
+            .iter()
+            .map(Shape::bounding_radius)
+            .fold(0.0, f64::max)
+    }
+
+    /// Whether the obstacle moves.
+    #[must_use]
+    pub fn is_static(&self) -> bool {
+        matches!(self.motion, Motion::Static(_))
+    }
+}
+
+/// The drivable corridor around the reference path: right and left bounds
+/// `d_right(s) < d_left(s)` (m, signed along the left normal), piecewise
+/// linear in `s`, held constant beyond the ends.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Corridor {
+    s: Vec<f64>,
+    right: Vec<f64>,
+    left: Vec<f64>,
+}
+
+/// A corridor could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CorridorError {
+    /// The three sample vectors differ in length or are empty.
+    #[error("corridor samples: {s} s, {right} right, {left} left (need equal, non-zero counts)")]
+    Lengths {
+        /// Number of `s` samples.
+        s: usize,
+        /// Number of right-bound samples.
+        right: usize,
+        /// Number of left-bound samples.
+        left: usize,
+    },
+    /// A sample is non-finite, `s` is not increasing, or right ≥ left.
+    #[error("corridor sample {index} invalid: s = {s}, right = {right}, left = {left}")]
+    Sample {
+        /// Index of the sample.
+        index: usize,
+        /// Its arc length.
+        s: f64,
+        /// Right bound.
+        right: f64,
+        /// Left bound.
+        left: f64,
+    },
+}
+
+impl Corridor {
+    /// Corridor from samples; `s` strictly increasing, `right < left`.
+    ///
+    /// # Errors
+    /// [`CorridorError`] naming the bad sample.
+    pub fn new(s: Vec<f64>, right: Vec<f64>, left: Vec<f64>) -> Result<Self, CorridorError> {
+        if s.is_empty() || s.len() != right.len() || s.len() != left.len() {
+            return Err(CorridorError::Lengths {
+                s: s.len(),
+                right: right.len(),
+                left: left.len(),
+            });
+        }
+        for i in 0..s.len() {
+            let ok = s[i].is_finite()
+                && right[i].is_finite()
+                && left[i].is_finite()
+                && right[i] < left[i]
+                && (i == 0 || s[i] > s[i - 1]);
+            if !ok {
+                return Err(CorridorError::Sample {
+                    index: i,
+                    s: s[i],
+                    right: right[i],
+                    left: left[i],
+                });
+            }
+        }
+        Ok(Self { s, right, left })
+    }
+
+    /// A corridor of constant bounds.
+    ///
+    /// # Errors
+    /// If `right >= left` or a bound is not finite.
+    pub fn constant(right: f64, left: f64) -> Result<Self, CorridorError> {
+        Self::new(vec![0.0], vec![right], vec![left])
+    }
+
+    /// `(d_right(s), d_left(s))`.
+    #[must_use]
+    pub fn bounds(&self, s: f64) -> (f64, f64) {
+        let n = self.s.len();
+        if n == 1 || s <= self.s[0] {
+            return (self.right[0], self.left[0]);
+        }
+        if s >= self.s[n - 1] {
+            return (self.right[n - 1], self.left[n - 1]);
+        }
+        let i = self.s.partition_point(|&v| v <= s).clamp(1, n - 1);
+        let w = (s - self.s[i - 1]) / (self.s[i] - self.s[i - 1]);
+        (
+            self.right[i - 1] + w * (self.right[i] - self.right[i - 1]),
+            self.left[i - 1] + w * (self.left[i] - self.left[i - 1]),
+        )
+    }
+
+    /// Centre `d_c(s)` of the corridor.
+    #[must_use]
+    pub fn centre(&self, s: f64) -> f64 {
+        let (r, l) = self.bounds(s);
+        0.5 * (r + l)
+    }
+
+    /// Width `d_left − d_right` at `s`.
+    #[must_use]
+    pub fn width(&self, s: f64) -> f64 {
+        let (r, l) = self.bounds(s);
+        l - r
+    }
+
+    /// The samples `(s, right, left)`.
+    #[must_use]
+    pub fn samples(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.s, &self.right, &self.left)
+    }
+}
+
+/// A stretch of irregular surface (bumps, cobbles, tactile paving) along the
+/// path, with descriptor `β ∈ [0, 1]` (paper eq. (13): `v_des(β)`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SurfaceZone {
+    /// Start, arc length m.
+    pub s_start: f64,
+    /// End, arc length m.
+    pub s_end: f64,
+    /// Irregularity β ∈ [0, 1].
+    pub beta: f64,
+}
+
+/// Surface irregularity along the path: `β(s)` = the largest β of the zones
+/// covering `s`, 0 elsewhere.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SurfaceProfile {
+    /// The zones.
+    pub zones: Vec<SurfaceZone>,
+}
+
+impl SurfaceProfile {
+    /// `β(s)`.
+    #[must_use]
+    pub fn beta(&self, s: f64) -> f64 {
+        self.zones
+            .iter()
+            .filter(|z| s >= z.s_start && s <= z.s_end)
+            .map(|z| z.beta)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The goal of a task (CommonRoad goal region or walkway goal).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GoalRegion {
+    /// Position shapes in the world frame (any one suffices); empty = any
+    /// position past `s_goal`.
+    pub shapes: Vec<Shape>,
+    /// Time window, s.
+    pub time: Option<Interval>,
+    /// Speed window, m/s.
+    pub velocity: Option<Interval>,
+    /// Heading window, rad.
+    pub orientation: Option<Interval>,
+    /// Arc length on the reference path of the goal's centre, m.
+    pub s_goal: f64,
+}
+
+impl GoalRegion {
+    /// Whether a state at time `t` and arc length `s` satisfies the goal.
+    /// Time is not required to be inside the window's start (arriving early
+    /// counts as reached, as the peer's evaluation does) but must not be
+    /// past its end.
+    #[must_use]
+    pub fn is_reached(&self, state: &CartesianState, s: f64, t: f64) -> bool {
+        let pos_ok = if self.shapes.is_empty() {
+            s >= self.s_goal
+        } else {
+            self.shapes.iter().any(|sh| sh.contains([state.x, state.y]))
+        };
+        let vel_ok = self.velocity.is_none_or(|i| i.contains(state.v));
+        let ori_ok = self.orientation.is_none_or(|i| {
+            let mid = i.mid();
+            let half = 0.5 * (i.end - i.start);
+            amble_path::wrap_angle(state.theta - mid).abs() <= half
+        });
+        let time_ok = self.time.is_none_or(|i| t <= i.end);
+        pos_ok && vel_ok && ori_ok && time_ok
+    }
+}
+
+/// Everything a planner sees of the environment.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Scenario name.
+    pub name: String,
+    /// The reference path.
+    pub reference: ReferencePath,
+    /// Drivable corridor around it.
+    pub corridor: Corridor,
+    /// Obstacles (static, dynamic, pedestrians).
+    pub obstacles: Vec<Obstacle>,
+    /// Surface irregularity β(s).
+    pub surface: SurfaceProfile,
+    /// Speed limit from the map, m/s (`None` = device limit only).
+    pub speed_limit: Option<f64>,
+    /// Time step of the scenario's recorded trajectories, s.
+    pub dt: f64,
+}
+
+/// What to do in a world: start state and time, goal, time limit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task {
+    /// Initial state.
+    pub initial: CartesianState,
+    /// Initial time, s.
+    pub t0: f64,
+    /// Goal region.
+    pub goal: GoalRegion,
+    /// Time at which a run stops if the goal is not reached, s.
+    pub time_limit: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn obstacle_interpolates_and_vanishes() {
+        let o = Obstacle {
+            id: 1,
+            kind: ObstacleKind::Dynamic,
+            label: "car".into(),
+            shapes: vec![Shape::Rectangle {
+                length: 4.0,
+                width: 2.0,
+                center: [0.0, 0.0],
+                orientation: 0.0,
+            }],
+            motion: Motion::Trajectory(vec![
+                TimedPose {
+                    t: 0.0,
+                    pose: Pose {
+                        x: 0.0,
+                        y: 0.0,
+                        theta: 0.0,
+                    },
+                    v: 1.0,
+                },
+                TimedPose {
+                    t: 1.0,
+                    pose: Pose {
+                        x: 1.0,
+                        y: 0.0,
+                        theta: 0.0,
+                    },
+                    v: 1.0,
+                },
+            ]),
+        };
+        let st = o.state_at(0.5).unwrap();
+        assert!((st.pose.x - 0.5).abs() < 1e-12);
+        assert!((st.velocity[0] - 1.0).abs() < 1e-12);
+        assert!(o.state_at(1.5).is_none());
+        assert!(o.state_at(-0.1).is_none());
+        assert!((o.bounding_radius() - 5f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn corridor_interpolates_and_refuses_bad_samples() {
+        let c = Corridor::new(vec![0.0, 10.0], vec![-1.0, -2.0], vec![1.0, 3.0]).unwrap();
+        assert_eq!(c.bounds(5.0), (-1.5, 2.0));
+        assert_eq!(c.bounds(20.0), (-2.0, 3.0));
+        assert!((c.centre(5.0) - 0.25).abs() < 1e-12);
+        assert!(matches!(
+            Corridor::new(vec![0.0, 1.0], vec![-1.0, 2.0], vec![1.0, 1.0]),
+            Err(CorridorError::Sample { index: 1, .. })
+        ));
+        assert!(Corridor::new(vec![0.0, 0.0], vec![-1.0, -1.0], vec![1.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn shapes_contain_points() {
+        let r = Shape::Rectangle {
+            length: 2.0,
+            width: 1.0,
+            center: [1.0, 1.0],
+            orientation: std::f64::consts::FRAC_PI_2,
+        };
+        assert!(r.contains([1.0, 1.9]));
+        assert!(!r.contains([1.9, 1.0]));
+        let p = Shape::Polygon {
+            points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
+        };
+        assert!(p.contains([1.0, 1.0]) && !p.contains([3.0, 1.0]));
+        let c = Shape::Circle {
+            radius: 1.0,
+            center: [0.0, 0.0],
+        };
+        assert!(c.contains([0.6, 0.6]) && !c.contains([0.8, 0.8]));
+        // circumscribing polygon contains the circle
+        let v = c.vertices();
+        assert!(v.iter().all(|p| p[0].hypot(p[1]) >= 1.0 - 1e-12));
+    }
+
+    #[test]
+    fn surface_takes_largest_beta() {
+        let s = SurfaceProfile {
+            zones: vec![
+                SurfaceZone {
+                    s_start: 0.0,
+                    s_end: 5.0,
+                    beta: 0.3,
+                },
+                SurfaceZone {
+                    s_start: 4.0,
+                    s_end: 6.0,
+                    beta: 0.8,
+                },
+            ],
+        };
+        assert!((s.beta(4.5) - 0.8).abs() < 1e-12);
+        assert!((s.beta(1.0) - 0.3).abs() < 1e-12);
+        assert!(s.beta(7.0).abs() < 1e-12);
+    }
+}

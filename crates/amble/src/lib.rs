@@ -1,0 +1,1 @@
+//! amble: Amble: smooth, temporally consistent trajectories for assistive navigation.

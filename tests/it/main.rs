@@ -1,0 +1,1 @@
+//! One integration-test binary for the workspace (see ARCHITECTURE.md).

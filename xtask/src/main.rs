@@ -1,0 +1,2 @@
+//! Amble task runner.
+fn main() {}
