@@ -1,0 +1,398 @@
+//! One regulation cycle: reference terminal states, deviation ellipses,
+//! lattices, speed screening and regulated terminal states
+//! ([`Regulator::regulate`]).
+
+use std::ops::Range;
+
+use amble_path::FrenetState;
+use amble_sampling::{CandidateSpec, Longitudinal, Quintic};
+
+use crate::config::RegulationConfig;
+use crate::error::Result;
+use crate::input::{CycleInput, LateralFree};
+use crate::math::{quintic_min_speed, r_ep, reachable_range, regulate_eta};
+
+/// Tolerance of the speed screening, m/s: a point is dropped when `ṡ_nat <
+/// −SPEED_TOL`, `ṡ_nat > v_max + SPEED_TOL` or its quintic's smallest speed
+/// is below `−SPEED_TOL`.
+pub const SPEED_TOL: f64 = 1e-6;
+
+/// Relative tolerance of the ellipse and corridor tests (points on the
+/// boundary are inside).
+const GEOM_TOL: f64 = 1e-9;
+
+/// How many lattice points went where, for one horizon or the whole cycle.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counts {
+    /// Lattice points generated (`n_s·n_d` per horizon; fewer where a
+    /// semi-axis is 0).
+    pub lattice: usize,
+    /// Dropped: outside the deviation ellipse.
+    pub outside_ellipse: usize,
+    /// Dropped: `d1` outside the corridor narrowed by half-width and margin
+    /// at `s1` (only with [`RegulationConfig::clip_to_corridor`]).
+    pub outside_corridor: usize,
+    /// Dropped: `ṡ_nat ∉ [0, v_max]` or the quintic has `ṡ < 0` somewhere.
+    pub impossible_speed: usize,
+    /// Kept: candidates in the output.
+    pub kept: usize,
+}
+
+impl Counts {
+    fn add(&mut self, o: &Counts) {
+        self.lattice += o.lattice;
+        self.outside_ellipse += o.outside_ellipse;
+        self.outside_corridor += o.outside_corridor;
+        self.impossible_speed += o.impossible_speed;
+        self.kept += o.kept;
+    }
+}
+
+/// Per horizon `T`: the reference, the ellipse and the lattice spacing (for
+/// drawing and reporting).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct HorizonInfo {
+    /// Terminal time `T`, s.
+    pub t_end: f64,
+    /// Nominal terminal state `ξ_nom(T)`: `ṡ_nom = ṡ0 + clip(v_des − ṡ0,
+    /// ±a_c T)`, `s_nom = s0 + ½(ṡ0 + ṡ_nom)T`, `d = d_nom`, accelerations
+    /// and lateral speed 0.
+    pub nominal: FrenetState,
+    /// Reference terminal state `ξ_ref(T) = (1 − ρ)ξ_prev(T) + ρ ξ_nom(T)`,
+    /// with `d` snapped to the lateral grid: the ellipse's centre and the
+    /// lattice's centre point.
+    pub reference: FrenetState,
+    /// Corridor centre `d_c` at `s_ref`, origin of the lateral grid, m.
+    pub d_c: f64,
+    /// Longitudinal semi-axis `a_s`, m.
+    pub a_s: f64,
+    /// Lateral semi-axis `a_d`, m.
+    pub a_d: f64,
+    /// Longitudinal gap `gap_s = min(Δ0_s, 2a_s/(n_s − 1))`, m.
+    pub gap_s: f64,
+    /// Lateral gap `gap_d = min(Δ0_d, 2a_d/(n_d − 1))`, m.
+    pub gap_d: f64,
+    /// Whether the predicate found `d_nom` free (else `d_nom` is the grid
+    /// value at `d_c` and every offset in the corridor was blocked).
+    pub nominal_free: bool,
+    /// Indices of this horizon's candidates in the per-candidate vectors.
+    pub candidates: Range<usize>,
+    /// This horizon's counts.
+    pub counts: Counts,
+}
+
+/// The output of one cycle. Per-candidate vectors are parallel: entry `c`
+/// of each belongs to `specs[c]`. Buffers are reused across cycles.
+#[derive(Debug, Clone, Default)]
+pub struct RegulatedCluster {
+    /// Candidates: `T`, `Longitudinal::Position { s1, ṡ1 = η1[0], s̈1 =
+    /// η1[1] }`, `d_end = d1`, `index = [i_T, i_s, i_d]` (the reference is
+    /// `[i_T, (n_s − 1)/2, (n_d − 1)/2]`).
+    pub specs: Vec<CandidateSpec>,
+    /// Regulated terminal state `η1 = [ṡ, s̈, ḋ, d̈]` (the terminal target
+    /// of the refinement; sampling uses `η1[0..2]` and `ḋ = d̈ = 0`).
+    pub eta: Vec<[f64; 4]>,
+    /// The horizon's reference `η_ref`.
+    pub eta_ref: Vec<[f64; 4]>,
+    /// `R_ep = ‖W_ep(η1 − η_ref)‖²` (paper eq. (`endpoint_reg_energy`)).
+    pub r_ep: Vec<f64>,
+    /// Per horizon, in the configured order.
+    pub horizons: Vec<HorizonInfo>,
+    /// Totals over the horizons.
+    pub counts: Counts,
+    /// The `ρ` used (1 without a previous plan).
+    pub rho: f64,
+}
+
+impl RegulatedCluster {
+    /// Number of candidates.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.specs.len()
+    }
+
+    /// Whether there are no candidates.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.specs.is_empty()
+    }
+
+    fn clear(&mut self) {
+        self.specs.clear();
+        self.eta.clear();
+        self.eta_ref.clear();
+        self.r_ep.clear();
+        self.horizons.clear();
+        self.counts = Counts::default();
+    }
+}
+
+/// Endpoint regulation (ALGORITHM.md §2b): builds the proposed cluster's
+/// terminal states each cycle into reused buffers.
+///
+/// Per horizon `T`:
+/// 1. reference `ξ_ref = (1 − ρ)ξ_prev(T) + ρ ξ_nom(T)`;
+/// 2. ellipse `((s1 − s_ref)/a_s)² + ((d1 − d_ref)/a_d)² ≤ 1`, `a_s` =
+///    `share_s` × the reachable half-range of `s(T)`, `a_d` = `share_d` ×
+///    (corridor half-width at `s_ref` − half-width − margin);
+/// 3. lattice `s1 = s_ref + i·gap_s`, `d1 = d_ref + j·gap_d`, `|i| ≤ (n_s −
+///    1)/2`, `|j| ≤ (n_d − 1)/2`, gaps `min(Δ0, 2a/(n − 1))` (paper eq.
+///    (`endpoint_spacing`)), `d_ref` snapped to the fixed grid `d_c + k·gap_d`;
+/// 4. drop points outside the ellipse, then points with `ṡ_nat = 2(s1 −
+///    s0)/T − ṡ0 ∉ [0, v_max]`; regulate `η1 = η_ref + (I + λ_ep
+///    W_ep²)⁻¹(η_nat − η_ref)`, `η_nat = [ṡ_nat, 0, 0, 0]`; drop points whose
+///    quintic `(s0, ṡ0, s̈0) → (s1, η1[0], η1[1])` has `ṡ < 0` on `[0, T]`;
+/// 5. `R_ep = ‖W_ep(η1 − η_ref)‖²`.
+///
+/// `d_nom` is the value of the lateral grid nearest `d_c` (ties: the side
+/// nearer `d0`, then the left) inside the narrowed corridor whose nominal
+/// path from `s0` to `s_nom` at the longest horizon is free by the
+/// predicate.
+///
+/// # References
+/// Paper eq. (`endpoint_reg_energy`), eq. (`endpoint_spacing`),
+/// eq. (`quintic_long`); ALGORITHM.md §2b.
+#[derive(Debug, Clone)]
+pub struct Regulator {
+    config: RegulationConfig,
+    out: RegulatedCluster,
+}
+
+impl Regulator {
+    /// A regulator with a checked configuration.
+    ///
+    /// # Errors
+    /// What [`RegulationConfig::validate`] reports.
+    pub fn new(config: RegulationConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            out: RegulatedCluster::default(),
+        })
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &RegulationConfig {
+        &self.config
+    }
+
+    /// The last cycle's output.
+    #[must_use]
+    pub fn cluster(&self) -> &RegulatedCluster {
+        &self.out
+    }
+
+    /// Runs one cycle and returns its cluster (an empty cluster is an
+    /// outcome, not an error: the planner then stops).
+    pub fn regulate<F: LateralFree + ?Sized>(
+        &mut self,
+        input: &CycleInput<'_>,
+        free: &F,
+    ) -> &RegulatedCluster {
+        let cfg = &self.config;
+        let out = &mut self.out;
+        out.clear();
+        let rho = if input.previous.is_some() {
+            cfg.rho
+        } else {
+            1.0
+        };
+        out.rho = rho;
+
+        let x0 = input.start;
+        let v0 = x0.s_d;
+        let lim = input.limits;
+        let v_max = lim.v_max();
+        let a_c = cfg.comfort_accel.min(lim.a_max());
+        let v_des = input.v_des.clamp(0.0, v_max);
+        let clearance = lim.clearance();
+        let nominal_speed = |t: f64| v0 + (v_des - v0).clamp(-a_c * t, a_c * t);
+        let nominal_s = |t: f64| x0.s + 0.5 * (v0 + nominal_speed(t)) * t;
+        let t_long = cfg.horizons.iter().copied().fold(0.0, f64::max);
+        let s_to = nominal_s(t_long).max(x0.s);
+
+        let (hs, hd) = ((cfg.n_s - 1) / 2, (cfg.n_d - 1) / 2);
+        // the nominal lateral choice depends only on the grid: cache it
+        let mut cache: Option<NominalCache> = None;
+
+        for (it, &t) in cfg.horizons.iter().enumerate() {
+            // 1. nominal and reference (longitudinal first: d_c needs s_ref)
+            let s_d_nom = nominal_speed(t);
+            let s_nom = nominal_s(t);
+            let prev = input.previous.map(|p| p.state_at(t));
+            let blend = |p: Option<f64>, n: f64| p.map_or(n, |p| (1.0 - rho) * p + rho * n);
+            let s_ref = blend(prev.map(|p| p.s), s_nom);
+            let s_d_ref = blend(prev.map(|p| p.s_d), s_d_nom);
+            let s_dd_ref = blend(prev.map(|p| p.s_dd), 0.0);
+
+            // 2. lateral semi-axis and grid at s_ref
+            let (right, left) = input.corridor.bounds(s_ref);
+            let d_c = 0.5 * (right + left);
+            let usable = (0.5 * (left - right) - clearance).max(0.0);
+            let a_d = cfg.share_d * usable;
+            let gap_d = gap(cfg.delta0_d, a_d, cfg.n_d);
+            let k_max = if gap_d > 0.0 {
+                (usable / gap_d + GEOM_TOL).floor() as i64
+            } else {
+                0
+            };
+            let key = (d_c, gap_d, k_max);
+            let (d_nom, nominal_free) = match cache {
+                Some(c) if c.key == key => c.value,
+                _ => {
+                    let value = nominal_lateral(d_c, gap_d, k_max, x0.d, x0.s, s_to, free);
+                    cache = Some(NominalCache { key, value });
+                    value
+                }
+            };
+            let d_ref_raw = blend(prev.map(|p| p.d), d_nom);
+            let d_ref = if gap_d > 0.0 {
+                d_c + ((d_ref_raw - d_c) / gap_d).round() * gap_d
+            } else {
+                d_c
+            };
+            let d_d_ref = blend(prev.map(|p| p.d_d), 0.0);
+            let d_dd_ref = blend(prev.map(|p| p.d_dd), 0.0);
+            let eta_ref = [s_d_ref, s_dd_ref, d_d_ref, d_dd_ref];
+
+            // 3. longitudinal semi-axis and gap
+            let (lo, hi) = reachable_range(v0, v_max, lim.a_max(), t);
+            let a_s = cfg.share_s * 0.5 * (hi - lo);
+            let gap_s = gap(cfg.delta0_s, a_s, cfg.n_s);
+
+            // 4. lattice
+            let first = out.specs.len();
+            let mut counts = Counts::default();
+            let is = if gap_s > 0.0 { 0..cfg.n_s } else { hs..hs + 1 };
+            for i in is {
+                let off_s = (i as f64 - hs as f64) * gap_s;
+                let s1 = s_ref + off_s;
+                let es = if a_s > 0.0 { off_s / a_s } else { 0.0 };
+                let (cr, cl) = input.corridor.bounds(s1);
+                let js = if gap_d > 0.0 { 0..cfg.n_d } else { hd..hd + 1 };
+                for j in js {
+                    counts.lattice += 1;
+                    let off_d = (j as f64 - hd as f64) * gap_d;
+                    let d1 = d_ref + off_d;
+                    let ed = if a_d > 0.0 { off_d / a_d } else { 0.0 };
+                    if es * es + ed * ed > 1.0 + GEOM_TOL {
+                        counts.outside_ellipse += 1;
+                        continue;
+                    }
+                    let tol = GEOM_TOL * (1.0 + d1.abs());
+                    if cfg.clip_to_corridor
+                        && (d1 < cr + clearance - tol || d1 > cl - clearance + tol)
+                    {
+                        counts.outside_corridor += 1;
+                        continue;
+                    }
+                    let s_d_nat = 2.0 * (s1 - x0.s) / t - v0;
+                    if !(-SPEED_TOL..=v_max + SPEED_TOL).contains(&s_d_nat) {
+                        counts.impossible_speed += 1;
+                        continue;
+                    }
+                    let eta =
+                        regulate_eta([s_d_nat, 0.0, 0.0, 0.0], eta_ref, cfg.lambda_ep, cfg.w_ep);
+                    let speed_ok = Quintic::new([x0.s, v0, x0.s_dd], [s1, eta[0], eta[1]], t)
+                        .is_ok_and(|q| quintic_min_speed(&q.coef(), t) >= -SPEED_TOL);
+                    if !speed_ok {
+                        counts.impossible_speed += 1;
+                        continue;
+                    }
+                    counts.kept += 1;
+                    out.specs.push(CandidateSpec {
+                        t_end: t,
+                        longitudinal: Longitudinal::Position {
+                            s1,
+                            s_d1: eta[0],
+                            s_dd1: eta[1],
+                        },
+                        d_end: d1,
+                        index: [it as u16, i as u16, j as u16],
+                    });
+                    out.eta.push(eta);
+                    out.eta_ref.push(eta_ref);
+                    out.r_ep.push(r_ep(eta, eta_ref, cfg.w_ep));
+                }
+            }
+            out.counts.add(&counts);
+            out.horizons.push(HorizonInfo {
+                t_end: t,
+                nominal: FrenetState {
+                    s: s_nom,
+                    s_d: s_d_nom,
+                    s_dd: 0.0,
+                    d: d_nom,
+                    d_d: 0.0,
+                    d_dd: 0.0,
+                },
+                reference: FrenetState {
+                    s: s_ref,
+                    s_d: s_d_ref,
+                    s_dd: s_dd_ref,
+                    d: d_ref,
+                    d_d: d_d_ref,
+                    d_dd: d_dd_ref,
+                },
+                d_c,
+                a_s,
+                a_d,
+                gap_s,
+                gap_d,
+                nominal_free,
+                candidates: first..out.specs.len(),
+                counts,
+            });
+        }
+        &self.out
+    }
+}
+
+/// The last nominal lateral choice: grid `(d_c, gap_d, k_max)` → `(d_nom,
+/// free)`.
+#[derive(Clone, Copy)]
+struct NominalCache {
+    key: (f64, f64, i64),
+    value: (f64, bool),
+}
+
+/// `min(Δ0, 2a/(n − 1))`; 0 when `a = 0` or `n = 1` (a single point).
+fn gap(delta0: f64, a: f64, n: usize) -> f64 {
+    if n < 2 || a <= 0.0 {
+        0.0
+    } else {
+        delta0.min(2.0 * a / (n - 1) as f64)
+    }
+}
+
+/// The grid value `d_c + k·gap` (`|k| ≤ k_max`) nearest `d_c` whose nominal
+/// path is free; ties go to the side nearer `d0`, then to the left (`k > 0`).
+/// `(d_c, false)` if none is.
+fn nominal_lateral<F: LateralFree + ?Sized>(
+    d_c: f64,
+    gap: f64,
+    k_max: i64,
+    d0: f64,
+    s_from: f64,
+    s_to: f64,
+    free: &F,
+) -> (f64, bool) {
+    if free.lateral_free(d_c, s_from, s_to) {
+        return (d_c, true);
+    }
+    for m in 1..=k_max {
+        let (left, right) = (d_c + m as f64 * gap, d_c - m as f64 * gap);
+        let order = if (right - d0).abs() < (left - d0).abs() {
+            [right, left]
+        } else {
+            [left, right]
+        };
+        for d in order {
+            if free.lateral_free(d, s_from, s_to) {
+                return (d, true);
+            }
+        }
+    }
+    (d_c, false)
+}
