@@ -221,8 +221,8 @@ impl ReferencePath {
 
     /// Cartesian → low-speed Frenet, the Werling form:
     /// $$ d' = (1-\kappa_r d)\tan\Delta\theta,\quad
-    ///    d'' = -(\kappa_r' d + \kappa_r d')\tan\Delta\theta
-    ///    + \frac{1-\kappa_r d}{\cos^2\Delta\theta}\Big(\frac{\kappa(1-\kappa_r d)}{\cos\Delta\theta} - \kappa_r\Big), $$
+    ///    d'' = -(\kappa_r' d + \kappa_r d')\tan\Delta\theta +
+    ///    \frac{1-\kappa_r d}{\cos^2\Delta\theta}\Big(\frac{\kappa(1-\kappa_r d)}{\cos\Delta\theta} - \kappa_r\Big), $$
     /// $$ \dot s = \frac{v\cos\Delta\theta}{1-\kappa_r d},\quad
     ///    \ddot s = \frac{a\cos\Delta\theta - \dot s^2\big(d'(\frac{\kappa(1-\kappa_r d)}{\cos\Delta\theta}-\kappa_r) - (\kappa_r' d+\kappa_r d')\big)}{1-\kappa_r d}. $$
     ///

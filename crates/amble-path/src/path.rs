@@ -92,6 +92,78 @@ pub struct ReferencePath {
     length: f64,
     max_abs_kappa: f64,
     control: Vec<[f64; 2]>,
+    grid: NodeGrid,
+}
+
+/// Uniform grid of table nodes, to confirm a warm-started projection is
+/// the global one without scanning the path.
+#[derive(Debug, Clone, Default)]
+struct NodeGrid {
+    cell: f64,
+    origin: [f64; 2],
+    cols: usize,
+    rows: usize,
+    /// Node indices sorted by cell; `starts[c]..starts[c + 1]` for cell c.
+    nodes: Vec<u32>,
+    starts: Vec<u32>,
+}
+
+impl NodeGrid {
+    fn build(xs: &[f64], ys: &[f64], cell: f64) -> Self {
+        let min_x = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let min_y = ys.iter().copied().fold(f64::INFINITY, f64::min);
+        let max_x = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let max_y = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let cols = (((max_x - min_x) / cell) as usize + 1).min(4096);
+        let rows = (((max_y - min_y) / cell) as usize + 1).min(4096);
+        let mut g = Self {
+            cell,
+            origin: [min_x, min_y],
+            cols,
+            rows,
+            ..Self::default()
+        };
+        let mut keyed: Vec<(usize, u32)> = (0..xs.len())
+            .map(|i| (g.cell_of(xs[i], ys[i]), i as u32))
+            .collect();
+        keyed.sort_unstable();
+        g.starts = vec![0; cols * rows + 1];
+        for &(c, _) in &keyed {
+            g.starts[c + 1] += 1;
+        }
+        for c in 0..cols * rows {
+            g.starts[c + 1] += g.starts[c];
+        }
+        g.nodes = keyed.into_iter().map(|(_, i)| i).collect();
+        g
+    }
+
+    fn clamp_col(&self, x: f64) -> usize {
+        (((x - self.origin[0]) / self.cell).max(0.0) as usize).min(self.cols - 1)
+    }
+
+    fn clamp_row(&self, y: f64) -> usize {
+        (((y - self.origin[1]) / self.cell).max(0.0) as usize).min(self.rows - 1)
+    }
+
+    fn cell_of(&self, x: f64, y: f64) -> usize {
+        self.clamp_row(y) * self.cols + self.clamp_col(x)
+    }
+
+    /// Calls `f` for every node whose cell meets the square of half-side `r`
+    /// around `(x, y)`.
+    fn for_each_near(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(usize)) {
+        let (c0, c1) = (self.clamp_col(x - r), self.clamp_col(x + r));
+        let (r0, r1) = (self.clamp_row(y - r), self.clamp_row(y + r));
+        for row in r0..=r1 {
+            for col in c0..=c1 {
+                let c = row * self.cols + col;
+                for &n in &self.nodes[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                    f(n as usize);
+                }
+            }
+        }
+    }
 }
 
 impl ReferencePath {
@@ -167,6 +239,7 @@ impl ReferencePath {
             length: 0.0,
             max_abs_kappa: 0.0,
             control: ctrl,
+            grid: NodeGrid::default(),
         };
         path.tabulate(opts.table_step);
         Ok(path)
@@ -242,6 +315,7 @@ impl ReferencePath {
             self.tab_y.push(y[0]);
         }
         self.length = length;
+        self.grid = NodeGrid::build(&self.tab_x, &self.tab_y, 1.0f64.max(step));
         self.max_abs_kappa = self
             .tab_s
             .iter()
@@ -399,7 +473,26 @@ impl ReferencePath {
                 .unwrap_or(c);
             let on_edge = (best == lo && lo > 0) || (best == hi && hi < n - 1);
             if !on_edge {
-                return self.refine(best, x, y);
+                let local = self.refine(best, x, y);
+                // another branch of the path may pass closer (tight curves,
+                // loops): look only at nodes within |d| + h of the point
+                let reach = local.d.abs() + 2.0 * h;
+                let mut better: Option<usize> = None;
+                self.grid.for_each_near(x, y, reach, |j| {
+                    if (j < lo || j > hi)
+                        && dist2(j) < reach * reach
+                        && better.is_none_or(|b| dist2(j) < dist2(b))
+                    {
+                        better = Some(j);
+                    }
+                });
+                if let Some(j) = better {
+                    let other = self.refine(j, x, y);
+                    if other.d.abs() < local.d.abs() {
+                        return self.with_extensions(x, y, other);
+                    }
+                }
+                return self.with_extensions(x, y, local);
             }
         }
         // global: refine the three best local minima of node distance
@@ -420,13 +513,28 @@ impl ReferencePath {
         let mut best: Option<(f64, Projection)> = None;
         for &(_, j) in minima.iter().take(3) {
             let p = self.refine(j, x, y);
-            let q = self.point(p.s, p.d);
-            let e = (q[0] - x).hypot(q[1] - y);
+            let e = p.d.abs();
             if best.as_ref().is_none_or(|b| e < b.0) {
                 best = Some((e, p));
             }
         }
-        best.map_or(Projection { s: 0.0, d: 0.0 }, |b| b.1)
+        let found = best.map_or(Projection { s: 0.0, d: 0.0 }, |b| b.1);
+        self.with_extensions(x, y, found)
+    }
+
+    /// The straight extensions before the start and past the end can be
+    /// closer than any point of the path proper.
+    fn with_extensions(&self, x: f64, y: f64, found: Projection) -> Projection {
+        let mut best = found;
+        let before = self.project_extension(0.0, x, y);
+        if before.s < 0.0 && before.d.abs() < best.d.abs() {
+            best = before;
+        }
+        let after = self.project_extension(self.length, x, y);
+        if after.s > self.length && after.d.abs() < best.d.abs() {
+            best = after;
+        }
+        best
     }
 
     /// Safeguarded Newton on `f(u) = (r(u) − p)·r′(u) = 0` near node `j`.
@@ -447,10 +555,8 @@ impl ReferencePath {
         let (f_lo, _) = f(u_lo);
         let (f_hi, _) = f(u_hi);
         // the point lies before the start / past the end of the path
-        if j == 0 || j.saturating_sub(1) == 0 {
-            if f_lo > 0.0 {
-                return self.project_extension(0.0, x, y);
-            }
+        if j <= 1 && f_lo > 0.0 {
+            return self.project_extension(0.0, x, y);
         }
         if j + 1 >= n - 1 && f_hi < 0.0 {
             return self.project_extension(self.length, x, y);
@@ -531,10 +637,11 @@ fn extend(p: &PathPoint, ds: f64) -> PathPoint {
 fn dedup(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = Vec::with_capacity(points.len());
     for p in points {
-        if let Some(q) = out.last() {
-            if (p[0] - q[0]).hypot(p[1] - q[1]) < 1e-6 {
-                continue;
-            }
+        if out
+            .last()
+            .is_some_and(|q| (p[0] - q[0]).hypot(p[1] - q[1]) < 1e-6)
+        {
+            continue;
         }
         out.push(*p);
     }

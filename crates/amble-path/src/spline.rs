@@ -125,9 +125,9 @@ mod tests {
             assert!((sp.eval(i, u[i])[0] - f[i]).abs() < 1e-12);
             assert!((sp.eval(i, u[i + 1])[0] - f[i + 1]).abs() < 1e-12);
         }
-        for i in 1..u.len() - 1 {
-            let l = sp.eval(i - 1, u[i]);
-            let r = sp.eval(i, u[i]);
+        for (i, &ui) in u.iter().enumerate().take(u.len() - 1).skip(1) {
+            let l = sp.eval(i - 1, ui);
+            let r = sp.eval(i, ui);
             assert!((l[1] - r[1]).abs() < 1e-10, "C1 at knot {i}");
             assert!((l[2] - r[2]).abs() < 1e-10, "C2 at knot {i}");
         }
