@@ -1,6 +1,8 @@
 //! The candidate batch: every candidate of a cycle sampled on the common time
 //! grid, as a structure of arrays (one contiguous `f64` vector per quantity).
 
+use amble_path::{CartesianState, FrenetState, FrenetStateLowSpeed};
+
 /// The common time grid `t_k = k·dt`, `k = 0..=steps` (ALGORITHM.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Grid {
@@ -14,7 +16,10 @@ impl Grid {
     /// Grid for a horizon: `N = round(horizon/dt)`.
     #[must_use]
     pub fn new(dt: f64, horizon: f64) -> Self {
-        Self { dt, steps: (horizon / dt).round().max(1.0) as usize }
+        Self {
+            dt,
+            steps: (horizon / dt).round().max(1.0) as usize,
+        }
     }
 
     /// Samples per row, `N + 1`.
@@ -76,7 +81,8 @@ pub struct CandidateBatch {
     /// Per candidate: what it was sampled from.
     pub meta: Vec<CandidateMeta>,
     /// Per candidate: the Frenet → Cartesian conversion succeeded at every
-    /// sample (false where `1 − κr d ≤ 0` or the heading left ±90°).
+    /// sample (false where `1 − κr d ≤ 1e-6` or a value is not finite; the
+    /// row's Cartesian values are then finite placeholders).
     pub converted: Vec<bool>,
     /// s, m.
     pub s: Vec<f64>,
@@ -149,6 +155,46 @@ impl CandidateBatch {
         self.converted.resize(n, false);
         for v in self.per_sample_mut() {
             v.resize(n * samples, 0.0);
+        }
+    }
+
+    /// Time-form Frenet state of sample `i` (an index into a per-sample
+    /// vector, e.g. from [`row`](Self::row)).
+    #[must_use]
+    pub fn frenet_at(&self, i: usize) -> FrenetState {
+        FrenetState {
+            s: self.s[i],
+            s_d: self.s_d[i],
+            s_dd: self.s_dd[i],
+            d: self.d[i],
+            d_d: self.d_d[i],
+            d_dd: self.d_dd[i],
+        }
+    }
+
+    /// Low-speed Frenet state (`d′`, `d″`) of sample `i`.
+    #[must_use]
+    pub fn low_speed_at(&self, i: usize) -> FrenetStateLowSpeed {
+        FrenetStateLowSpeed {
+            s: self.s[i],
+            s_d: self.s_d[i],
+            s_dd: self.s_dd[i],
+            d: self.d[i],
+            d_p: self.d_p[i],
+            d_pp: self.d_pp[i],
+        }
+    }
+
+    /// Cartesian state of sample `i`.
+    #[must_use]
+    pub fn cartesian_at(&self, i: usize) -> CartesianState {
+        CartesianState {
+            x: self.x[i],
+            y: self.y[i],
+            theta: self.theta[i],
+            kappa: self.kappa[i],
+            v: self.v[i],
+            a: self.a[i],
         }
     }
 

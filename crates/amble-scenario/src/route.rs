@@ -1,0 +1,534 @@
+//! From a lanelet map to what a planner follows: the route (Dijkstra through
+//! successors, lane changes only as a fallback), the reference path (joined
+//! centre lines, extended past the goal, smoothed) and the corridor (the
+//! route's bounds crossed by the path normals).
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap, HashSet};
+
+use amble_path::{ReferencePath, wrap_angle};
+use amble_world::{Corridor, point_in_polygon};
+
+use crate::error::{Error, Result};
+use crate::geom;
+use crate::{Lanelet, LoadOptions};
+
+/// Longest reference path accepted, m.
+pub(crate) const MAX_PATH_LENGTH: f64 = 50_000.0;
+
+/// How one route lanelet is entered from the one before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Step {
+    Start,
+    Successor,
+    LaneChange,
+}
+
+/// The result of routing: ids, lengths, path and corridor.
+#[derive(Debug, Clone)]
+pub(crate) struct RouteGeometry {
+    pub route: Vec<i64>,
+    pub route_length: f64,
+    pub reference: ReferencePath,
+    pub corridor: Corridor,
+}
+
+/// A left/right bound pair that the corridor may use.
+struct Strip<'a> {
+    left: std::borrow::Cow<'a, [[f64; 2]]>,
+    right: std::borrow::Cow<'a, [[f64; 2]]>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Entry {
+    cost: f64,
+    node: usize,
+}
+impl Eq for Entry {}
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.cost.total_cmp(&self.cost)
+    }
+}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// Lanelets containing `p`, or the nearest one if none does.
+pub(crate) fn lanelets_at(lanelets: &[Lanelet], p: [f64; 2]) -> Vec<usize> {
+    let inside: Vec<usize> = lanelets
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| point_in_polygon(&l.polygon(), p))
+        .map(|(i, _)| i)
+        .collect();
+    if !inside.is_empty() {
+        return inside;
+    }
+    lanelets
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (i, geom::dist_to_boundary(&l.polygon(), p)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| vec![i])
+        .unwrap_or_default()
+}
+
+/// Start candidates at `p` heading `theta`: the lanelets at `p` whose
+/// direction there is within 90° of `theta` (all of them if none is).
+fn start_candidates(lanelets: &[Lanelet], p: [f64; 2], theta: f64) -> Vec<usize> {
+    let at = lanelets_at(lanelets, p);
+    let aligned: Vec<usize> = at
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let c = &lanelets[i].centre;
+            let (s, _) = geom::project(c, p);
+            wrap_angle(geom::heading_at(c, s) - theta).abs() < std::f64::consts::FRAC_PI_2
+        })
+        .collect();
+    if aligned.is_empty() { at } else { aligned }
+}
+
+/// Multi-source Dijkstra; `lane_change_penalty = None` allows successors only.
+fn dijkstra(
+    lanelets: &[Lanelet],
+    index: &HashMap<i64, usize>,
+    sources: &[(usize, f64)],
+    goals: &HashSet<usize>,
+    lane_change_penalty: Option<f64>,
+) -> Option<Vec<(usize, Step)>> {
+    let n = lanelets.len();
+    let mut cost = vec![f64::INFINITY; n];
+    let mut prev: Vec<Option<(usize, Step)>> = vec![None; n];
+    let mut heap = BinaryHeap::new();
+    for &(i, c) in sources {
+        if c < cost[i] {
+            cost[i] = c;
+            heap.push(Entry { cost: c, node: i });
+        }
+    }
+    let mut reached = None;
+    while let Some(Entry { cost: c, node }) = heap.pop() {
+        if c > cost[node] {
+            continue;
+        }
+        if goals.contains(&node) {
+            reached = Some(node);
+            break;
+        }
+        let l = &lanelets[node];
+        let mut edges: Vec<(usize, f64, Step)> = l
+            .successors
+            .iter()
+            .filter_map(|id| index.get(id))
+            .map(|&j| (j, lanelets[j].length(), Step::Successor))
+            .collect();
+        if let Some(pen) = lane_change_penalty {
+            for adj in [l.adjacent_left, l.adjacent_right].into_iter().flatten() {
+                if let (true, Some(&j)) = (adj.same_direction, index.get(&adj.id)) {
+                    edges.push((j, pen, Step::LaneChange));
+                }
+            }
+        }
+        for (j, w, step) in edges {
+            let nc = c + w;
+            if nc < cost[j] {
+                cost[j] = nc;
+                prev[j] = Some((node, step));
+                heap.push(Entry { cost: nc, node: j });
+            }
+        }
+    }
+    let mut node = reached?;
+    let mut out = Vec::new();
+    let mut guard = 0;
+    while let Some((p, step)) = prev[node] {
+        out.push((node, step));
+        node = p;
+        guard += 1;
+        if guard > n {
+            return None;
+        }
+    }
+    out.push((node, Step::Start));
+    out.reverse();
+    Some(out)
+}
+
+/// Routes from the start to the goal lanelets and builds the path and corridor.
+pub(crate) fn build(
+    file: &str,
+    lanelets: &[Lanelet],
+    start: [f64; 2],
+    start_heading: f64,
+    goal_lanelets: &[usize],
+    opts: &LoadOptions,
+) -> Result<RouteGeometry> {
+    let index: HashMap<i64, usize> = lanelets
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.id, i))
+        .collect();
+    let starts = start_candidates(lanelets, start, start_heading);
+    let sources: Vec<(usize, f64)> = starts
+        .iter()
+        .map(|&i| {
+            let c = &lanelets[i].centre;
+            (i, (geom::length(c) - geom::project(c, start).0).max(0.0))
+        })
+        .collect();
+    let goals: HashSet<usize> = goal_lanelets.iter().copied().collect();
+    let route = dijkstra(lanelets, &index, &sources, &goals, None)
+        .or_else(|| {
+            dijkstra(
+                lanelets,
+                &index,
+                &sources,
+                &goals,
+                Some(opts.lane_change_penalty),
+            )
+        })
+        .ok_or_else(|| Error::NoRoute {
+            file: file.to_owned(),
+            from: starts.iter().map(|&i| lanelets[i].id).collect(),
+            to: goal_lanelets.iter().map(|&i| lanelets[i].id).collect(),
+        })?;
+
+    // centre polyline; a lane change crosses over between 30 % and 70 % of
+    // the remaining length of the lanelet it leaves
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    let mut enter = 0.0;
+    for (k, &(i, _)) in route.iter().enumerate() {
+        let c = &lanelets[i].centre;
+        let len = geom::length(c);
+        let base = if k == 0 && route.get(1).is_some_and(|r| r.1 == Step::LaneChange) {
+            geom::project(c, start).0
+        } else {
+            enter
+        };
+        let (leave, next_enter) = match route.get(k + 1) {
+            Some(&(j, Step::LaneChange)) => {
+                let rest = (len - base).max(0.0);
+                let f = if len > 0.0 {
+                    (base + 0.7 * rest) / len
+                } else {
+                    0.0
+                };
+                (base + 0.3 * rest, f * geom::length(&lanelets[j].centre))
+            }
+            _ => (len, 0.0),
+        };
+        let from = if k == 0 { 0.0 } else { enter };
+        pts.extend(geom::slice(c, from, leave.max(from)));
+        enter = next_enter;
+    }
+    let mut pts = geom::dedup_near(&pts, 0.05);
+    let route_length = geom::length(&pts);
+    if route_length > MAX_PATH_LENGTH || !route_length.is_finite() {
+        return Err(Error::PathTooLong {
+            file: file.to_owned(),
+            length: route_length,
+            max: MAX_PATH_LENGTH,
+        });
+    }
+
+    // straight extension past the goal, with matching bounds
+    let mut strips: Vec<Strip> = route
+        .iter()
+        .map(|&(i, _)| Strip {
+            left: (&lanelets[i].left[..]).into(),
+            right: (&lanelets[i].right[..]).into(),
+        })
+        .collect();
+    let ext = opts.goal_extension;
+    if ext > 0.0 && pts.len() >= 2 {
+        let (a, b) = (pts[pts.len() - 2], pts[pts.len() - 1]);
+        let l = geom::dist(a, b);
+        if l > 0.0 {
+            let u = [(b[0] - a[0]) / l, (b[1] - a[1]) / l];
+            let far = |p: [f64; 2]| [p[0] + ext * u[0], p[1] + ext * u[1]];
+            pts.push(far(b));
+            if let Some(&(last, _)) = route.last() {
+                let lan = &lanelets[last];
+                if let (Some(&le), Some(&re)) = (lan.left.last(), lan.right.last()) {
+                    strips.push(Strip {
+                        left: vec![le, far(le)].into(),
+                        right: vec![re, far(re)].into(),
+                    });
+                }
+            }
+        }
+    }
+    let reference =
+        ReferencePath::from_polyline_with(&pts, &opts.path).map_err(|cause| Error::Path {
+            file: file.to_owned(),
+            cause,
+        })?;
+
+    let mut adjacent: Vec<Strip> = Vec::new();
+    if opts.corridor_adjacent {
+        let on_route: HashSet<usize> = route.iter().map(|r| r.0).collect();
+        let mut seen = on_route.clone();
+        let mut stack: Vec<usize> = on_route.iter().copied().collect();
+        while let Some(i) = stack.pop() {
+            let l = &lanelets[i];
+            for adj in [l.adjacent_left, l.adjacent_right].into_iter().flatten() {
+                if let (true, Some(&j)) = (adj.same_direction, index.get(&adj.id))
+                    && seen.insert(j)
+                {
+                    stack.push(j);
+                    adjacent.push(Strip {
+                        left: (&lanelets[j].left[..]).into(),
+                        right: (&lanelets[j].right[..]).into(),
+                    });
+                }
+            }
+        }
+    }
+    let corridor = corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?;
+    Ok(RouteGeometry {
+        route: route.iter().map(|&(i, _)| lanelets[i].id).collect(),
+        route_length,
+        reference,
+        corridor,
+    })
+}
+
+/// Lateral interval `(d_right, d_left)` of a strip on the normal line at
+/// `o` with direction `n`, from the nearest crossing of each bound.
+fn strip_interval(strip: &Strip, o: [f64; 2], n: [f64; 2]) -> Option<(f64, f64)> {
+    let nearest = |p: &[[f64; 2]]| {
+        geom::line_hits(p, o, n)
+            .into_iter()
+            .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+    };
+    let l = nearest(&strip.left)?;
+    let r = nearest(&strip.right)?;
+    (l - r > 1e-3).then_some((r, l))
+}
+
+/// Corridor samples every `step` of s; samples where no bound is crossed are
+/// interpolated from their neighbours.
+fn corridor(
+    file: &str,
+    path: &ReferencePath,
+    strips: &[Strip],
+    adjacent: &[Strip],
+    step: f64,
+) -> Result<Corridor> {
+    const TOL: f64 = 0.05;
+    const NEAR: f64 = 0.5;
+    let len = path.length();
+    let step = if step.is_finite() && step > 0.0 {
+        step
+    } else {
+        0.5
+    };
+    let mut s_list: Vec<f64> = (0..)
+        .map(|k| f64::from(k) * step)
+        .take_while(|&s| s < len - 1e-6)
+        .collect();
+    s_list.push(len);
+    let mut vals: Vec<Option<(f64, f64)>> = Vec::with_capacity(s_list.len());
+    for &s in &s_list {
+        let p = path.eval(s);
+        let o = [p.x, p.y];
+        let n = [-p.theta.sin(), p.theta.cos()];
+        let intervals: Vec<(f64, f64)> = strips
+            .iter()
+            .filter_map(|st| strip_interval(st, o, n))
+            .collect();
+        let containing: Vec<&(f64, f64)> = intervals
+            .iter()
+            .filter(|(r, l)| *r <= TOL && *l >= -TOL)
+            .collect();
+        let mut v = if containing.is_empty() {
+            // the path strays from the lanelets: take the nearest within NEAR
+            intervals
+                .iter()
+                .map(|&(r, l)| ((r, l), r.max(0.0) - l.min(0.0)))
+                .filter(|(_, gap)| *gap <= NEAR)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|x| x.0)
+        } else {
+            Some(
+                containing
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |acc, (r, l)| {
+                        (acc.0.min(*r), acc.1.max(*l))
+                    }),
+            )
+        };
+        if let Some((r, l)) = v.as_mut() {
+            // route lanelets beside the ones holding the path (a lane
+            // change) and, if asked, adjacent same-direction lanelets
+            let mut extra: Vec<(f64, f64)> = intervals.clone();
+            extra.extend(adjacent.iter().filter_map(|st| strip_interval(st, o, n)));
+            let mut grown = true;
+            while grown {
+                grown = false;
+                for &(ar, al) in &extra {
+                    if ar <= *l + TOL && al >= *r - TOL && (ar < *r - 1e-9 || al > *l + 1e-9) {
+                        *r = r.min(ar);
+                        *l = l.max(al);
+                        grown = true;
+                    }
+                }
+            }
+        }
+        vals.push(v);
+    }
+    let valid: Vec<usize> = (0..vals.len()).filter(|&i| vals[i].is_some()).collect();
+    if valid.is_empty() {
+        return Err(Error::CorridorUnbuildable {
+            file: file.to_owned(),
+            samples: vals.len(),
+        });
+    }
+    let (mut right, mut left) = (
+        Vec::with_capacity(vals.len()),
+        Vec::with_capacity(vals.len()),
+    );
+    let mut k = 0; // index into `valid` of the first valid sample at or after i
+    for i in 0..vals.len() {
+        while k < valid.len() && valid[k] < i {
+            k += 1;
+        }
+        let (r, l) = match vals[i] {
+            Some(v) => v,
+            None => {
+                let after = valid.get(k).copied();
+                let before = k.checked_sub(1).map(|b| valid[b]);
+                match (before, after) {
+                    (Some(b), Some(a)) => {
+                        let (vb, va) = (vals[b].unwrap_or_default(), vals[a].unwrap_or_default());
+                        let w = (s_list[i] - s_list[b]) / (s_list[a] - s_list[b]);
+                        (vb.0 + w * (va.0 - vb.0), vb.1 + w * (va.1 - vb.1))
+                    }
+                    (Some(b), None) => vals[b].unwrap_or_default(),
+                    (None, Some(a)) => vals[a].unwrap_or_default(),
+                    (None, None) => (0.0, 0.0),
+                }
+            }
+        };
+        right.push(r);
+        left.push(l);
+    }
+    Corridor::new(s_list, right, left).map_err(|cause| Error::Corridor {
+        file: file.to_owned(),
+        cause,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Adjacent;
+
+    fn straight(id: i64, x0: f64, x1: f64, y: f64) -> Lanelet {
+        let left = vec![[x0, y + 1.5], [x1, y + 1.5]];
+        let right = vec![[x0, y - 1.5], [x1, y - 1.5]];
+        Lanelet {
+            id,
+            centre: geom::centre_line(&left, &right),
+            left,
+            right,
+            predecessors: vec![],
+            successors: vec![],
+            adjacent_left: None,
+            adjacent_right: None,
+            lanelet_types: vec![],
+            speed_limit: None,
+        }
+    }
+
+    #[test]
+    fn routes_through_successors_and_builds_corridor() {
+        let mut a = straight(1, 0.0, 50.0, 0.0);
+        let b = straight(2, 50.0, 100.0, 0.0);
+        a.successors.push(2);
+        let lanelets = vec![a, b];
+        let g = build(
+            "t",
+            &lanelets,
+            [5.0, 0.0],
+            0.0,
+            &[1],
+            &LoadOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(g.route, vec![1, 2]);
+        assert!((g.route_length - 100.0).abs() < 1e-9);
+        assert!((g.reference.length() - 120.0).abs() < 1e-6);
+        let (r, l) = g.corridor.bounds(60.0);
+        assert!((r + 1.5).abs() < 1e-6 && (l - 1.5).abs() < 1e-6);
+        // the extension past the goal keeps the width
+        assert!((g.corridor.width(115.0) - 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn falls_back_to_a_lane_change() {
+        let mut a = straight(1, 0.0, 50.0, 0.0);
+        let mut b = straight(2, 0.0, 50.0, 3.0);
+        a.adjacent_left = Some(Adjacent {
+            id: 2,
+            same_direction: true,
+        });
+        b.adjacent_right = Some(Adjacent {
+            id: 1,
+            same_direction: true,
+        });
+        let lanelets = vec![a, b];
+        let opts = LoadOptions::default();
+        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        assert_eq!(g.route, vec![1]);
+        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[1], &opts).unwrap();
+        assert_eq!(g.route, vec![1, 2]);
+        // the path crosses over between 18.5 m and 36.5 m
+        let p = g.reference.eval(g.reference.length() - 25.0);
+        assert!((p.y - 3.0).abs() < 1e-3, "{p:?}");
+        assert!((g.corridor.width(5.0) - 6.0).abs() < 1e-6);
+        // both lanes of the change form the corridor
+        let mid = g.reference.project(27.5, 1.5, None);
+        assert!((g.corridor.width(mid.s) - 6.0).abs() < 0.2);
+    }
+
+    #[test]
+    fn adjacent_flag_widens_the_corridor() {
+        let mut a = straight(1, 0.0, 50.0, 0.0);
+        let mut b = straight(2, 0.0, 50.0, 3.0);
+        a.adjacent_left = Some(Adjacent {
+            id: 2,
+            same_direction: true,
+        });
+        b.adjacent_right = Some(Adjacent {
+            id: 1,
+            same_direction: true,
+        });
+        let lanelets = vec![a, b];
+        let mut opts = LoadOptions::default();
+        let narrow = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        assert!((narrow.corridor.width(20.0) - 3.0).abs() < 1e-6);
+        opts.corridor_adjacent = true;
+        let wide = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        assert!((wide.corridor.width(20.0) - 6.0).abs() < 1e-6);
+        assert!((wide.corridor.bounds(20.0).1 - 4.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn no_route_is_an_error() {
+        let lanelets = vec![straight(1, 0.0, 50.0, 0.0), straight(2, 60.0, 100.0, 0.0)];
+        let e = build(
+            "t",
+            &lanelets,
+            [5.0, 0.0],
+            0.0,
+            &[1],
+            &LoadOptions::default(),
+        );
+        assert!(matches!(e, Err(Error::NoRoute { .. })));
+    }
+}
