@@ -1,0 +1,397 @@
+//! The checker: every candidate of a batch against every active check, with
+//! the failed reasons recorded per candidate and counted per reason.
+
+use amble_device::{DeviceModel, Limits};
+use amble_sampling::{CandidateBatch, Grid};
+use amble_world::{Corridor, Pose, World};
+use serde::Serialize;
+
+use crate::collision::{CollisionWorld, Footprint, Region};
+use crate::{FeasibilityConfig, Reason, ReasonSet, Result};
+
+/// Relative tolerance on every limit: `x` passes `x ≤ L` when
+/// `x ≤ L + TOL·max(|L|, 1)` (so 1e-9 absolute for limits below 1).
+pub const TOL: f64 = 1e-9;
+
+/// Lowest accepted `ṡ` of the velocity check, m/s (a stop may round below 0).
+pub const S_D_MIN: f64 = -1e-6;
+
+/// `x ≤ limit` within [`TOL`]; false for NaN.
+fn le(x: f64, limit: f64) -> bool {
+    x <= limit + TOL * limit.abs().max(1.0)
+}
+
+/// What the checker found in one batch. Reused across cycles:
+/// [`Checker::check`] clears it and refills it without reallocating once it
+/// has held a batch of the same size.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct FeasibilityReport {
+    /// Per candidate (batch row), the reasons it failed; empty = feasible.
+    pub per_candidate: Vec<ReasonSet>,
+    /// Per reason (index [`Reason::index`]), the number of candidates that
+    /// failed it. A candidate may count under several reasons.
+    pub counts: [usize; Reason::COUNT],
+    /// Number of candidates that passed every check.
+    pub feasible: usize,
+}
+
+impl FeasibilityReport {
+    /// Empties the report, keeping its allocation.
+    pub fn clear(&mut self) {
+        self.per_candidate.clear();
+        self.counts = [0; Reason::COUNT];
+        self.feasible = 0;
+    }
+
+    /// Number of candidates checked.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.per_candidate.len()
+    }
+
+    /// Whether no candidate was checked.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.per_candidate.is_empty()
+    }
+
+    /// Whether candidate `c` passed every check (false past the end).
+    #[must_use]
+    pub fn is_feasible(&self, c: usize) -> bool {
+        self.per_candidate.get(c).is_some_and(|s| s.is_empty())
+    }
+
+    /// Number of candidates that failed `reason`.
+    #[must_use]
+    pub fn count(&self, reason: Reason) -> usize {
+        self.counts[reason.index()]
+    }
+
+    /// `(METRICS.md key, count)` for every reason.
+    pub fn counts_by_name(&self) -> impl Iterator<Item = (&'static str, usize)> + '_ {
+        Reason::ALL.iter().map(|r| (r.name(), self.count(*r)))
+    }
+
+    /// Feasible share of the candidates, `feasible / len` (0 when empty).
+    #[must_use]
+    pub fn feasible_ratio(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            self.feasible as f64 / self.len() as f64
+        }
+    }
+}
+
+/// Checks candidate batches against a device's limits and a world's
+/// obstacles and corridor (ALGORITHM.md §4; the checks are listed in the
+/// [crate docs](crate)). Built once per device and configuration; holds the
+/// reusable [`CollisionWorld`].
+#[derive(Debug, Clone)]
+pub struct Checker {
+    config: FeasibilityConfig,
+    limits: Limits,
+    footprint: Footprint,
+    active: ReasonSet,
+    collision: CollisionWorld,
+}
+
+impl Checker {
+    /// A checker for `device` under `config`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`](crate::Error::InvalidConfig) for a bad
+    /// config, [`Error::Device`](crate::Error::Device) for invalid limits,
+    /// [`Error::Footprint`](crate::Error::Footprint) for a degenerate
+    /// footprint.
+    pub fn new(config: FeasibilityConfig, device: &DeviceModel) -> Result<Self> {
+        config.validate()?;
+        device.limits.validate()?;
+        let footprint = Footprint::new(&device.footprint, config.safety_margin)?;
+        let collision = CollisionWorld::new(footprint.query_radius(), config.collision_substeps);
+        Ok(Self {
+            active: config.active(),
+            config,
+            limits: device.limits,
+            footprint,
+            collision,
+        })
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &FeasibilityConfig {
+        &self.config
+    }
+
+    /// The device limits checked against.
+    #[must_use]
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The footprint with its safety margin.
+    #[must_use]
+    pub fn footprint(&self) -> &Footprint {
+        &self.footprint
+    }
+
+    /// The reasons checked ([`FeasibilityConfig::active`]).
+    #[must_use]
+    pub fn active(&self) -> ReasonSet {
+        self.active
+    }
+
+    /// The obstacles as placed by the last [`check`](Self::check).
+    #[must_use]
+    pub fn collision_world(&self) -> &CollisionWorld {
+        &self.collision
+    }
+
+    /// Checks every candidate of `batch` (sample `k` at absolute time
+    /// `t0 + k·dt`) in `world`, writing `out` (cleared first).
+    pub fn check(
+        &mut self,
+        batch: &CandidateBatch,
+        world: &World,
+        t0: f64,
+        out: &mut FeasibilityReport,
+    ) {
+        out.clear();
+        let n = batch.len();
+        out.per_candidate.resize(n, ReasonSet::EMPTY);
+        if n == 0 || batch.samples == 0 {
+            out.feasible = n;
+            return;
+        }
+        if self.active.contains(Reason::Collision) {
+            let points = (0..n)
+                .filter(|&c| batch.converted[c])
+                .flat_map(|c| batch.row(c))
+                .map(|i| [batch.x[i], batch.y[i]]);
+            if let Some(region) = Region::around(points, self.footprint.query_radius()) {
+                let grid = Grid {
+                    dt: batch.dt,
+                    steps: batch.samples - 1,
+                };
+                self.collision.build(world, t0, grid, Some(region));
+            }
+        }
+        for c in 0..n {
+            let set = self.candidate(batch, world, c);
+            out.per_candidate[c] = set;
+            for r in set.iter() {
+                out.counts[r.index()] += 1;
+            }
+            if set.is_empty() {
+                out.feasible += 1;
+            }
+        }
+    }
+
+    /// The failed reasons of candidate `c`.
+    fn candidate(&self, batch: &CandidateBatch, world: &World, c: usize) -> ReasonSet {
+        if !batch.converted[c] {
+            return ReasonSet::only(Reason::Curvature);
+        }
+        let row = batch.row(c);
+        let checked = if self.config.peer_compat {
+            let k = batch.meta[c].valid_samples.min(batch.samples);
+            row.start..row.start + k
+        } else {
+            row.clone()
+        };
+        let mut set = ReasonSet::EMPTY;
+        for r in Reason::ALL {
+            if self.active.contains(r) && self.violates(r, batch, world, c, checked.clone()) {
+                set.insert(r);
+                if !self.config.count_all_reasons {
+                    break;
+                }
+            }
+        }
+        set
+    }
+
+    /// Whether the samples `range` of candidate `c` violate `reason`
+    /// (collision always looks at the whole row).
+    fn violates(
+        &self,
+        reason: Reason,
+        b: &CandidateBatch,
+        world: &World,
+        c: usize,
+        range: std::ops::Range<usize>,
+    ) -> bool {
+        let l = &self.limits;
+        let peer = self.config.peer_compat;
+        let all = |f: &dyn Fn(usize) -> bool| !range.clone().all(f);
+        match reason {
+            Reason::Velocity => {
+                all(&|i| le(-b.v[i], 0.0) && le(b.v[i], l.v_max) && b.s_d[i] >= S_D_MIN)
+            }
+            Reason::Acceleration => all(&|i| {
+                let up = l.accel_limit(b.v[i]);
+                let down = if peer {
+                    l.a_max
+                } else {
+                    l.a_brake_max.unwrap_or(up)
+                };
+                le(b.a[i], up) && le(-b.a[i], down)
+            }),
+            Reason::Jerk => all(&|i| {
+                l.j_long_max.is_none_or(|j| le(b.s_ddd[i].abs(), j))
+                    && l.j_lat_max.is_none_or(|j| le(b.d_ddd[i].abs(), j))
+            }),
+            Reason::Curvature => all(&|i| le(b.kappa[i].abs(), l.kappa_max)),
+            Reason::YawRate if peer => all(&|i| {
+                let rate = if i > range.start {
+                    amble_path::wrap_angle(b.theta[i] - b.theta[i - 1]) / b.dt
+                } else {
+                    0.0
+                };
+                let rate = (rate * 1e5).round() / 1e5;
+                le(rate.abs(), l.kappa_max * b.v[i])
+            }),
+            Reason::YawRate => all(&|i| le((b.kappa[i] * b.v[i]).abs(), l.yaw_rate_limit(b.v[i]))),
+            Reason::CurvatureRate if peer => all(&|i| {
+                let rate = if i > range.start {
+                    (b.kappa[i] - b.kappa[i - 1]) / b.dt
+                } else {
+                    0.0
+                };
+                le(rate.abs(), l.kappa_dot_max)
+            }),
+            Reason::CurvatureRate => all(&|i| le(b.kappa_dot[i].abs(), l.kappa_dot_max)),
+            Reason::LateralAcceleration => l
+                .a_lat_max
+                .is_some_and(|a_lat| all(&|i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))),
+            Reason::Collision => self.leaves_corridor(b, world, c) || self.hits_obstacle(b, c),
+        }
+    }
+
+    /// Corridor check at every grid sample of candidate `c`: each footprint
+    /// vertex `(bx, by)` must satisfy `right(s_v) + m ≤ d_v ≤ left(s_v) − m`
+    /// (crate docs). A sample whose footprint disc (radius = bounding
+    /// radius) is inside the tightest bounds over `s ± radius` passes
+    /// without evaluating the reference path.
+    fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
+        let m = self.footprint.margin();
+        let radius = self.footprint.bounding_radius();
+        b.row(c).any(|i| {
+            let (s, d) = (b.s[i], b.d[i]);
+            let (right, left) = tightest_bounds(&world.corridor, s - radius, s + radius);
+            if le(right + m, d - radius) && le(d + radius, left - m) {
+                return false;
+            }
+            let ref_theta = world.reference.eval(s).theta;
+            let (sn, cs) = (b.theta[i] - ref_theta).sin_cos();
+            self.footprint.vertices().iter().any(|v| {
+                let d_v = d + v[0] * sn + v[1] * cs;
+                let s_v = s + v[0] * cs - v[1] * sn;
+                let (right, left) = world.corridor.bounds(s_v);
+                !(le(right + m, d_v) && le(d_v, left - m))
+            })
+        })
+    }
+
+    /// Obstacle check at every collision instant of candidate `c`.
+    fn hits_obstacle(&self, b: &CandidateBatch, c: usize) -> bool {
+        let n = self.collision.substeps();
+        let row = b.row(c);
+        let instants = (b.samples - 1) * n + 1;
+        (0..instants).any(|j| {
+            let (k, w) = (j / n, (j % n) as f64 / n as f64);
+            let i = row.start + k;
+            let pose = if j % n == 0 {
+                Pose {
+                    x: b.x[i],
+                    y: b.y[i],
+                    theta: b.theta[i],
+                }
+            } else {
+                Pose {
+                    x: b.x[i] + w * (b.x[i + 1] - b.x[i]),
+                    y: b.y[i] + w * (b.y[i + 1] - b.y[i]),
+                    theta: b.theta[i] + w * wrap_step(b.theta[i + 1] - b.theta[i]),
+                }
+            };
+            self.collision.collides(&self.footprint, pose, j)
+        })
+    }
+}
+
+/// A heading step wrapped to `[−π, π]`, for steps within `(−3π, 3π)` (one
+/// grid interval); cheaper than [`amble_path::wrap_angle`].
+fn wrap_step(d: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if d > PI {
+        d - TAU
+    } else if d < -PI {
+        d + TAU
+    } else {
+        d
+    }
+}
+
+/// `(max right, min left)` of the corridor over `s ∈ [lo, hi]`: the
+/// bounds are piecewise linear, so the extremes are at the ends or at
+/// corridor samples inside.
+fn tightest_bounds(corridor: &Corridor, lo: f64, hi: f64) -> (f64, f64) {
+    let (r0, l0) = corridor.bounds(lo);
+    let (r1, l1) = corridor.bounds(hi);
+    let (mut right, mut left) = (r0.max(r1), l0.min(l1));
+    let (ss, rs, ls) = corridor.samples();
+    let from = ss.partition_point(|&v| v <= lo);
+    let to = ss.partition_point(|&v| v < hi);
+    for k in from..to.max(from) {
+        right = right.max(rs[k]);
+        left = left.min(ls[k]);
+    }
+    (right, left)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tightest_bounds_include_interior_samples() {
+        let c = Corridor::new(
+            vec![0.0, 5.0, 10.0],
+            vec![-2.0, -1.0, -2.0],
+            vec![2.0, 0.5, 2.0],
+        )
+        .unwrap();
+        assert_eq!(tightest_bounds(&c, 4.0, 6.0), (-1.0, 0.5));
+        let (r, l) = tightest_bounds(&c, 0.0, 2.5);
+        assert!((r + 1.5).abs() < 1e-12 && (l - 1.25).abs() < 1e-12);
+        assert_eq!(tightest_bounds(&c, -9.0, -1.0), (-2.0, 2.0));
+    }
+
+    #[test]
+    fn tolerance_is_relative_with_an_absolute_floor() {
+        assert!(le(1.0 + 0.5e-9, 1.0));
+        assert!(!le(1.0 + 2e-9, 1.0));
+        assert!(le(1000.0 * (1.0 + 0.5e-9), 1000.0));
+        assert!(!le(1000.0 + 1e-5, 1000.0));
+        assert!(le(0.5e-9, 0.0));
+        assert!(!le(f64::NAN, 1.0));
+    }
+
+    #[test]
+    fn report_helpers() {
+        let mut r = FeasibilityReport {
+            per_candidate: vec![ReasonSet::EMPTY, ReasonSet::only(Reason::Jerk)],
+            counts: [0, 0, 1, 0, 0, 0, 0, 0],
+            feasible: 1,
+        };
+        assert!(r.is_feasible(0) && !r.is_feasible(1) && !r.is_feasible(2));
+        assert_eq!(r.count(Reason::Jerk), 1);
+        assert!((r.feasible_ratio() - 0.5).abs() < 1e-15);
+        assert_eq!(r.counts_by_name().nth(2), Some(("jerk", 1)));
+        let cap = r.per_candidate.capacity();
+        r.clear();
+        assert!(r.is_empty() && r.per_candidate.capacity() == cap && r.feasible == 0);
+    }
+}

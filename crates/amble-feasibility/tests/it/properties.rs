@@ -1,0 +1,199 @@
+//! Property test: the broad phase never changes a verdict. On random scenes
+//! (every shape kind, static and moving), the checker's collision verdict
+//! equals brute force: every obstacle part through the exact test, with no
+//! grid and no region.
+
+use amble_feasibility::{Checker, CollisionWorld, FeasibilityConfig, FeasibilityReport, Reason};
+use amble_sampling::{CandidateBatch, CandidateMeta, Grid};
+use amble_world::{Motion, Obstacle, ObstacleKind, Pose, Shape, TimedPose};
+use proptest::prelude::*;
+
+use crate::common::{DT, SAMPLES, device, world};
+
+fn shape() -> impl Strategy<Value = Shape> {
+    prop_oneof![
+        (
+            0.05..1.5f64,
+            0.05..1.5f64,
+            -0.5..0.5f64,
+            -0.5..0.5f64,
+            -3.0..3.0f64
+        )
+            .prop_map(|(length, width, cx, cy, orientation)| Shape::Rectangle {
+                length,
+                width,
+                center: [cx, cy],
+                orientation,
+            }),
+        (0.05..1.0f64, -0.5..0.5f64, -0.5..0.5f64).prop_map(|(radius, cx, cy)| Shape::Circle {
+            radius,
+            center: [cx, cy],
+        }),
+        // star-shaped polygons (often non-convex): radii at increasing angles
+        prop::collection::vec(0.2..1.5f64, 3..9).prop_map(|radii| {
+            let n = radii.len();
+            Shape::Polygon {
+                points: radii
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| {
+                        let a = std::f64::consts::TAU * i as f64 / n as f64;
+                        [r * a.cos(), r * a.sin()]
+                    })
+                    .collect(),
+            }
+        }),
+    ]
+}
+
+fn obstacle() -> impl Strategy<Value = Obstacle> {
+    (
+        prop::collection::vec(shape(), 1..3),
+        (-2.0..14.0f64, -5.0..5.0f64, -3.0..3.0f64),
+        prop::option::of((-3.0..3.0f64, -3.0..3.0f64, 0.0..2.0f64)),
+    )
+        .prop_map(|(shapes, (x, y, theta), motion)| {
+            let start = Pose { x, y, theta };
+            let motion = match motion {
+                None => Motion::Static(start),
+                // a straight run from t0 + t_on with velocity (vx, vy) for 2 s
+                Some((vx, vy, t_on)) => Motion::Trajectory(
+                    (0..=4)
+                        .map(|i| {
+                            let t = t_on + 0.5 * i as f64;
+                            TimedPose {
+                                t: 100.0 + t,
+                                pose: Pose {
+                                    x: x + vx * 0.5 * i as f64,
+                                    y: y + vy * 0.5 * i as f64,
+                                    theta,
+                                },
+                                v: vx.hypot(vy),
+                            }
+                        })
+                        .collect(),
+                ),
+            };
+            Obstacle {
+                id: 0,
+                kind: if matches!(motion, Motion::Static(_)) {
+                    ObstacleKind::Static
+                } else {
+                    ObstacleKind::Dynamic
+                },
+                label: "random".into(),
+                shapes,
+                motion,
+            }
+        })
+}
+
+/// A candidate: a constant-curvature arc from a random start.
+fn candidate() -> impl Strategy<Value = (f64, f64, f64, f64, f64)> {
+    (
+        -1.0..4.0f64,
+        -3.0..3.0f64,
+        -1.0..1.0f64,
+        0.0..4.0f64,
+        -0.5..0.5f64,
+    )
+}
+
+fn batch(cands: &[(f64, f64, f64, f64, f64)]) -> CandidateBatch {
+    let mut b = CandidateBatch {
+        dt: DT,
+        ..CandidateBatch::default()
+    };
+    b.resize(cands.len(), SAMPLES);
+    for (c, &(x0, y0, th0, v, kappa)) in cands.iter().enumerate() {
+        b.meta.push(CandidateMeta {
+            t_end: 3.0,
+            s_end: 0.0,
+            s_d_end: v,
+            s_dd_end: 0.0,
+            d_end: 0.0,
+            valid_samples: SAMPLES,
+            index: [0; 3],
+        });
+        b.converted[c] = true;
+        for (k, i) in b.row(c).enumerate() {
+            let t = k as f64 * DT;
+            let th = th0 + kappa * v * t;
+            let (x, y) = if kappa.abs() < 1e-9 {
+                (x0 + v * t * th0.cos(), y0 + v * t * th0.sin())
+            } else {
+                (
+                    x0 + (th.sin() - th0.sin()) / kappa,
+                    y0 - (th.cos() - th0.cos()) / kappa,
+                )
+            };
+            b.x[i] = x;
+            b.y[i] = y;
+            b.theta[i] = th;
+        }
+    }
+    b
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn broad_phase_matches_brute_force(
+        obstacles in prop::collection::vec(obstacle(), 0..12),
+        cands in prop::collection::vec(candidate(), 1..12),
+        substeps in 1usize..4,
+    ) {
+        let mut w = world(obstacles);
+        // a corridor too wide to matter: only obstacles decide
+        w.corridor = amble_world::Corridor::constant(-1e6, 1e6).unwrap();
+        let b = batch(&cands);
+        let mut config = FeasibilityConfig {
+            collision_substeps: substeps,
+            ..FeasibilityConfig::default()
+        };
+        config.checks = amble_feasibility::Checks {
+            velocity: false,
+            acceleration: false,
+            jerk: false,
+            curvature: false,
+            yaw_rate: false,
+            curvature_rate: false,
+            lateral_acceleration: false,
+            collision: true,
+        };
+        let t0 = 100.5;
+        let mut checker = Checker::new(config, &device()).unwrap();
+        let mut report = FeasibilityReport::default();
+        checker.check(&b, &w, t0, &mut report);
+
+        let fp = checker.footprint().clone();
+        let mut brute = CollisionWorld::new(fp.query_radius(), substeps);
+        brute.build(&w, t0, Grid { dt: DT, steps: SAMPLES - 1 }, None);
+        for c in 0..b.len() {
+            let row = b.row(c);
+            let mut hit = false;
+            for j in 0..brute.instants() {
+                let (k, f) = (j / substeps, (j % substeps) as f64 / substeps as f64);
+                let i = row.start + k;
+                let pose = if j % substeps == 0 {
+                    Pose { x: b.x[i], y: b.y[i], theta: b.theta[i] }
+                } else {
+                    Pose {
+                        x: b.x[i] + f * (b.x[i + 1] - b.x[i]),
+                        y: b.y[i] + f * (b.y[i + 1] - b.y[i]),
+                        theta: b.theta[i] + f * amble_path::wrap_angle(b.theta[i + 1] - b.theta[i]),
+                    }
+                };
+                let exhaustive = brute.collides_exhaustive(&fp, pose, j);
+                // the grid of the region-free world agrees too
+                prop_assert_eq!(exhaustive, brute.collides(&fp, pose, j));
+                if exhaustive {
+                    hit = true;
+                    break;
+                }
+            }
+            prop_assert_eq!(report.per_candidate[c].contains(Reason::Collision), hit, "candidate {}", c);
+        }
+    }
+}

@@ -1,0 +1,228 @@
+//! One hand-made candidate per reason, each caught by exactly that reason;
+//! the peer-compatible mode; stopping at the first failed check.
+
+use amble_feasibility::{Checker, FeasibilityConfig, FeasibilityReport, Reason, ReasonSet};
+
+use crate::common::{SAMPLES, circle, device, fixed, reasons, run, straight, world};
+
+/// A candidate that breaks only `reason` (sample 12, or a stretch for the
+/// collision and corridor cases).
+fn violating(reason: Reason) -> (amble_sampling::CandidateBatch, amble_world::World) {
+    let mut b = straight(1.0, 0.0);
+    let mut w = world(vec![]);
+    let k = 12;
+    match reason {
+        Reason::Velocity => b.v[k] = 1.6,
+        Reason::Acceleration => b.a[k] = 1.5,
+        Reason::Jerk => b.d_ddd[k] = -3.0,
+        Reason::Curvature => {
+            // slow enough that yaw rate (0.25) and v²κ (0.025) stay legal
+            b.v[k] = 0.1;
+            b.kappa[k] = 2.5;
+        }
+        Reason::YawRate => {
+            // κv = 1.2 > 1 rad/s; κ = 1.5 ≤ 2; v²κ = 0.96 ≤ 1
+            b.v[k] = 0.8;
+            b.kappa[k] = 1.5;
+        }
+        Reason::CurvatureRate => b.kappa_dot[k] = 3.0,
+        Reason::LateralAcceleration => {
+            // v²κ = 1.176 > 1; κv = 0.84 ≤ 1 (κ over the whole row, so
+            // the peer's Δκ/dt stays 0)
+            b.v[k] = 1.4;
+            b.kappa.fill(0.6);
+        }
+        Reason::Collision => w.obstacles.push(fixed(circle(0.3), 2.0, 0.0)),
+    }
+    (b, w)
+}
+
+#[test]
+fn a_feasible_candidate_passes() {
+    let report = run(
+        FeasibilityConfig::default(),
+        &straight(1.0, 0.0),
+        &world(vec![]),
+        0.0,
+    );
+    assert_eq!(report.feasible, 1);
+    assert!(report.is_feasible(0));
+    assert_eq!(report.counts, [0; 8]);
+}
+
+#[test]
+fn each_reason_is_caught_alone() {
+    for reason in Reason::ALL {
+        let (b, w) = violating(reason);
+        let report = run(FeasibilityConfig::default(), &b, &w, 0.0);
+        assert_eq!(report.per_candidate[0], ReasonSet::only(reason), "{reason}");
+        assert_eq!(report.count(reason), 1, "{reason}");
+        assert_eq!(report.counts.iter().sum::<usize>(), 1, "{reason}");
+        assert_eq!(report.feasible, 0, "{reason}");
+    }
+}
+
+#[test]
+fn negative_progress_and_braking_are_caught() {
+    let mut b = straight(1.0, 0.0);
+    b.s_d[5] = -0.01;
+    assert_eq!(
+        reasons(&b, &world(vec![])),
+        ReasonSet::only(Reason::Velocity)
+    );
+    let mut b = straight(1.0, 0.0);
+    b.a[5] = -1.2;
+    assert_eq!(
+        reasons(&b, &world(vec![])),
+        ReasonSet::only(Reason::Acceleration)
+    );
+    // a stronger brake limit lets it through
+    let mut dev = device();
+    dev.limits.a_brake_max = Some(1.5);
+    let mut checker = Checker::new(FeasibilityConfig::default(), &dev).unwrap();
+    let mut report = FeasibilityReport::default();
+    checker.check(&b, &world(vec![]), 0.0, &mut report);
+    assert!(report.is_feasible(0));
+}
+
+#[test]
+fn limits_pass_within_the_tolerance() {
+    let mut b = straight(1.0, 0.0);
+    b.v[3] = 1.5 * (1.0 + 1e-10);
+    b.a[4] = 1.0;
+    assert!(reasons(&b, &world(vec![])).is_empty());
+}
+
+#[test]
+fn failed_conversion_is_a_curvature_failure() {
+    let mut b = straight(1.0, 0.0);
+    b.converted[0] = false;
+    b.x[7] = f64::NAN;
+    let w = world(vec![fixed(circle(0.3), 2.0, 0.0)]);
+    assert_eq!(reasons(&b, &w), ReasonSet::only(Reason::Curvature));
+}
+
+#[test]
+fn yaw_rate_is_kappa_times_speed_not_the_heading_difference() {
+    // heading that jumps while κ = 0: Amble's exact θ̇ = κv is 0
+    let mut b = straight(1.0, 0.0);
+    for k in 0..SAMPLES {
+        b.theta[k] = 0.05 * k as f64; // Δθ/dt = 0.5 rad/s
+    }
+    b.theta[10] += 0.2; // Δθ/dt = 2.5 rad/s > κ_max·v = 2
+    assert!(reasons(&b, &world(vec![])).is_empty());
+    let peer = run(FeasibilityConfig::peer(), &b, &world(vec![]), 0.0);
+    assert_eq!(peer.per_candidate[0], ReasonSet::only(Reason::YawRate));
+}
+
+#[test]
+fn peer_curvature_rate_is_the_backward_difference() {
+    let mut b = straight(1.0, 0.0);
+    b.kappa[10] = 0.3; // Δκ/dt = 3 > 2, batch kappa_dot left at 0
+    assert!(
+        !run(FeasibilityConfig::default(), &b, &world(vec![]), 0.0).per_candidate[0]
+            .contains(Reason::CurvatureRate)
+    );
+    let peer = run(FeasibilityConfig::peer(), &b, &world(vec![]), 0.0);
+    assert_eq!(
+        peer.per_candidate[0],
+        ReasonSet::only(Reason::CurvatureRate)
+    );
+}
+
+#[test]
+fn peer_compat_ignores_velocity_jerk_lateral_acceleration() {
+    for reason in [Reason::Velocity, Reason::Jerk, Reason::LateralAcceleration] {
+        let (b, w) = violating(reason);
+        let report = run(FeasibilityConfig::peer(), &b, &w, 0.0);
+        assert!(report.is_feasible(0), "{reason}");
+    }
+    // the rest are still caught (the batch's own kappa_dot is not used)
+    for reason in [Reason::Acceleration, Reason::Curvature, Reason::Collision] {
+        let (b, w) = violating(reason);
+        let report = run(FeasibilityConfig::peer(), &b, &w, 0.0);
+        assert!(report.per_candidate[0].contains(reason), "{reason}");
+    }
+}
+
+#[test]
+fn peer_compat_ignores_the_padded_part() {
+    let mut b = straight(1.0, 0.0);
+    b.meta[0].valid_samples = 20;
+    b.kappa[25] = 2.5;
+    b.v[25] = 0.1;
+    b.a[26] = 5.0;
+    let amble = run(FeasibilityConfig::default(), &b, &world(vec![]), 0.0);
+    assert_eq!(
+        amble.per_candidate[0],
+        ReasonSet::only(Reason::Curvature) | Reason::Acceleration
+    );
+    assert!(run(FeasibilityConfig::peer(), &b, &world(vec![]), 0.0).is_feasible(0));
+    // but collision in the padded part still counts
+    let mut short = straight(1.0, 0.0);
+    short.meta[0].valid_samples = 20;
+    let w = world(vec![fixed(circle(0.3), 2.8, 0.0)]);
+    let peer = run(FeasibilityConfig::peer(), &short, &w, 0.0);
+    assert!(peer.per_candidate[0].contains(Reason::Collision));
+}
+
+#[test]
+fn switched_off_checks_do_not_flag() {
+    let (b, w) = violating(Reason::Jerk);
+    let mut config = FeasibilityConfig::default();
+    config.checks.jerk = false;
+    assert!(run(config, &b, &w, 0.0).is_feasible(0));
+}
+
+#[test]
+fn first_failure_only_still_flags_the_candidate() {
+    let mut b = straight(1.0, 0.0);
+    b.v[5] = 1.6;
+    b.s_ddd[6] = 5.0;
+    b.kappa_dot[7] = 5.0;
+    let w = world(vec![fixed(circle(0.3), 2.0, 0.0)]);
+    let all = run(FeasibilityConfig::default(), &b, &w, 0.0);
+    assert_eq!(all.per_candidate[0].len(), 4);
+    let config = FeasibilityConfig {
+        count_all_reasons: false,
+        ..FeasibilityConfig::default()
+    };
+    let first = run(config, &b, &w, 0.0);
+    assert_eq!(first.per_candidate[0], ReasonSet::only(Reason::Velocity));
+    assert_eq!(first.feasible, 0);
+}
+
+#[test]
+fn report_is_reused_across_cycles() {
+    let mut checker = Checker::new(FeasibilityConfig::default(), &device()).unwrap();
+    let mut report = FeasibilityReport::default();
+    let (bad, w) = violating(Reason::Jerk);
+    checker.check(&bad, &w, 0.0, &mut report);
+    assert_eq!(report.count(Reason::Jerk), 1);
+    let cap = report.per_candidate.capacity();
+    checker.check(&straight(1.0, 0.0), &w, 0.0, &mut report);
+    assert_eq!(report.counts, [0; 8]);
+    assert_eq!(report.feasible, 1);
+    assert_eq!(report.per_candidate.capacity(), cap);
+}
+
+#[test]
+fn invalid_inputs_are_refused_at_construction() {
+    let bad_margin = FeasibilityConfig {
+        safety_margin: f64::NAN,
+        ..FeasibilityConfig::default()
+    };
+    assert!(Checker::new(bad_margin, &device()).is_err());
+    let mut flat = device();
+    flat.footprint = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+    assert!(matches!(
+        Checker::new(FeasibilityConfig::default(), &flat),
+        Err(amble_feasibility::Error::Footprint { .. })
+    ));
+    let mut bad_limit = device();
+    bad_limit.limits.kappa_max = -1.0;
+    assert!(matches!(
+        Checker::new(FeasibilityConfig::default(), &bad_limit),
+        Err(amble_feasibility::Error::Device(_))
+    ));
+}

@@ -1,0 +1,237 @@
+//! Weights of the momentum-aware objective, each a multiple of the device
+//! mass `m`, so one set of defaults serves a 12 kg walker and a 1.1 t car.
+
+use crate::error::{Error, Result};
+
+/// Weights and solver passes of the objective `J` (paper eq. (mto_obj),
+/// ALGORITHM.md §3). With `m` the mass of [`SharedInputs`](crate::SharedInputs):
+///
+/// $$
+/// J = \sum_{k=1}^{N} \Delta t \Big[ \tfrac12 w_{kin} m \|v_k-\bar v_k\|^2 +
+///   \Phi_s(\dot s_k) + \Phi_d(d_k) - w_{int} m F_{int,k}\cdot v_k +
+///   \ell_s m \|a_k\|^2 + \ell_u m \sigma^2_k (1 + c_u \dot s_k^2) +
+///   \omega_{tr} m \|p_k - p_{poly,k}\|^2 \Big] +
+///   \sum_{k=0}^{N-1} \Delta t\, \ell_j m \|u_k\|^2 +
+///   \ell_{ep} m R_{ep}(\xi_N) + \omega_T m \|p_N - p_1\|^2 +
+///   \omega_\eta m \|\eta_N - \eta_1\|^2
+/// $$
+///
+/// with `Φ_s(ṡ) = (F̄_s²/k_v) log cosh(k_v (ṡ − v_des)/F̄_s)`, `k_v = κ_v m`,
+/// `F̄_s = f̄_s m` (paper eq. (asst_generic)), and `Φ_d` likewise with
+/// `k_d = κ_d m`, `F̄_d = f̄_d m` toward the corridor centre `d_c`.
+///
+/// Units: the running terms are energies (J) except `Φ_s` and the
+/// interaction term, which are powers (W) as in the paper's Lagrangian
+/// (eq. (mto_lagrangian_compact) mixes both); the terminal terms carry the
+/// units of the running sum, kg·m²/s. Every field below is per kg.
+///
+/// # References
+/// Paper §III, eq. (mto_obj), (mto_lagrangian_compact), (asst_generic),
+/// (int_main), (uncertainty_proxy), (endpoint_reg_energy).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MomentumConfig {
+    /// `w_kin`, dimensionless: kinetic energy `½ w_kin m ‖v − v̄‖²` of the
+    /// velocity relative to the previous committed plan. Default 1.
+    pub kinetic: f64,
+    /// `κ_v`, 1/s: curvature of the pace potential, `k_v = κ_v m` (N·s/m).
+    /// 0 switches the pace cue off. Default 0.5.
+    pub k_v: f64,
+    /// `f̄_s`, m/s² (N/kg): bound of the pace cue `F̄_s = f̄_s m`; `+∞` makes
+    /// `Φ_s` purely quadratic. Default 0.5.
+    pub f_bar_s: f64,
+    /// `κ_d`, 1/s²: curvature of the corridor potential, `k_d = κ_d m` (N/m).
+    /// 0 switches the corridor cue off. Default 0.5.
+    pub k_d: f64,
+    /// `f̄_d`, m/s² (N/kg): bound of the corridor cue `F̄_d = f̄_d m`; `+∞`
+    /// makes `Φ_d` purely quadratic. Default 0.5.
+    pub f_bar_d: f64,
+    /// `w_int`, dimensionless: the interaction term is `−w_int m F_int·v`
+    /// with `F_int` the specific force (N/kg) of
+    /// [`Environment::interaction`](crate::Environment::interaction). Default 1.
+    pub interaction: f64,
+    /// `ℓ_s`, s²: momentum-change suppression `λ_s ‖a‖²`, `λ_s = ℓ_s m`.
+    /// Default 0.1.
+    pub lambda_s: f64,
+    /// `ℓ_j`, s⁴: jerk regulariser `λ_j ‖u‖²`, `λ_j = ℓ_j m`; must be > 0
+    /// (it keeps the Hessian positive definite). Default 0.01.
+    pub lambda_j: f64,
+    /// `ℓ_u`, 1/s²: robustness weight `λ_u = ℓ_u m` on
+    /// `Ψ_u = σ²(t)(1 + c_u ṡ²)` with `σ²` in m². Default 1.
+    pub lambda_u: f64,
+    /// `c_u`, s²/m²: speed amplification of the uncertainty. Default 1.
+    pub c_u: f64,
+    /// `ω_tr`, 1/s²: pull toward the sampled polynomial,
+    /// `w_tr = ω_tr m`. Default 1.
+    pub w_track: f64,
+    /// `ℓ_ep`, s: endpoint-regulation weight `λ_ep = ℓ_ep m` on
+    /// `R_ep = ‖W_ep (η_N − η_ref)‖²`. Default 1.
+    pub lambda_ep: f64,
+    /// Diagonal of `W_ep` for `η = [ṡ, s̈, ḋ, d̈]`; units 1, s, 1, s.
+    /// Default `[1, 0.5, 1, 0.5]`.
+    pub w_ep: [f64; 4],
+    /// `ω_T`, 1/s: terminal position target `w_T = ω_T m`. Default 10.
+    pub w_terminal: f64,
+    /// `ω_η`, s (speeds) and s³ (accelerations): terminal velocity and
+    /// acceleration target `w_η = ω_η m`. Default 1.
+    pub w_eta: f64,
+    /// Passes of the batched refinement: each relinearises the saturation
+    /// and `F_int` at the previous iterate (the first at the sampled
+    /// polynomial). ≥ 1. Default 2.
+    pub passes: usize,
+    /// QP solves of the polish, `F_int` relinearised between them. ≥ 1.
+    /// Default 1.
+    pub polish_passes: usize,
+    /// Iteration cap of each polish QP. Default 100.
+    pub polish_max_iter: u32,
+}
+
+impl Default for MomentumConfig {
+    fn default() -> Self {
+        Self {
+            kinetic: 1.0,
+            k_v: 0.5,
+            f_bar_s: 0.5,
+            k_d: 0.5,
+            f_bar_d: 0.5,
+            interaction: 1.0,
+            lambda_s: 0.1,
+            lambda_j: 0.01,
+            lambda_u: 1.0,
+            c_u: 1.0,
+            w_track: 1.0,
+            lambda_ep: 1.0,
+            w_ep: [1.0, 0.5, 1.0, 0.5],
+            w_terminal: 10.0,
+            w_eta: 1.0,
+            passes: 2,
+            polish_passes: 1,
+            polish_max_iter: 100,
+        }
+    }
+}
+
+impl MomentumConfig {
+    /// Checks every field; called by [`Refiner::new`](crate::Refiner::new).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite weight,
+    /// `lambda_j ≤ 0`, or zero passes.
+    pub fn validate(&self) -> Result<()> {
+        let nonneg = [
+            ("kinetic", self.kinetic),
+            ("k_v", self.k_v),
+            ("k_d", self.k_d),
+            ("interaction", self.interaction),
+            ("lambda_s", self.lambda_s),
+            ("lambda_u", self.lambda_u),
+            ("c_u", self.c_u),
+            ("w_track", self.w_track),
+            ("lambda_ep", self.lambda_ep),
+            ("w_ep[0]", self.w_ep[0]),
+            ("w_ep[1]", self.w_ep[1]),
+            ("w_ep[2]", self.w_ep[2]),
+            ("w_ep[3]", self.w_ep[3]),
+            ("w_terminal", self.w_terminal),
+            ("w_eta", self.w_eta),
+        ];
+        for (name, value) in nonneg {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    expected: "finite and ≥ 0",
+                });
+            }
+        }
+        for (name, value) in [("f_bar_s", self.f_bar_s), ("f_bar_d", self.f_bar_d)] {
+            if value.is_nan() || value < 0.0 {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    expected: "≥ 0 (may be +inf)",
+                });
+            }
+        }
+        if !(self.lambda_j.is_finite() && self.lambda_j > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "lambda_j",
+                value: self.lambda_j,
+                expected: "finite and > 0",
+            });
+        }
+        for (name, value) in [
+            ("passes", self.passes),
+            ("polish_passes", self.polish_passes),
+        ] {
+            if value == 0 {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value: 0.0,
+                    expected: "≥ 1",
+                });
+            }
+        }
+        if self.polish_max_iter == 0 {
+            return Err(Error::InvalidParameter {
+                name: "polish_max_iter",
+                value: 0.0,
+                expected: "≥ 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        MomentumConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn missing_fields_take_their_defaults() {
+        let c: MomentumConfig = serde_json::from_str(r#"{"passes": 3}"#).unwrap();
+        assert_eq!(
+            c,
+            MomentumConfig {
+                passes: 3,
+                ..MomentumConfig::default()
+            }
+        );
+        assert!(serde_json::from_str::<MomentumConfig>(r#"{"pases": 3}"#).is_err());
+    }
+
+    #[test]
+    fn rejects_bad_weights() {
+        let c = MomentumConfig {
+            lambda_j: 0.0,
+            ..MomentumConfig::default()
+        };
+        assert!(matches!(
+            c.validate(),
+            Err(Error::InvalidParameter {
+                name: "lambda_j",
+                ..
+            })
+        ));
+        let c = MomentumConfig {
+            kinetic: -1.0,
+            ..MomentumConfig::default()
+        };
+        assert!(c.validate().is_err());
+        let c = MomentumConfig {
+            f_bar_s: f64::INFINITY,
+            ..MomentumConfig::default()
+        };
+        c.validate().unwrap();
+        let c = MomentumConfig {
+            passes: 0,
+            ..MomentumConfig::default()
+        };
+        assert!(c.validate().is_err());
+    }
+}

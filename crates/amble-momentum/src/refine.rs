@@ -1,0 +1,599 @@
+//! Batched refinement of every candidate: one Cholesky factor of the
+//! candidate-independent condensed Hessian (faer), all candidates as the
+//! columns of one multi-right-hand-side solve, a fixed number of
+//! relinearisation passes.
+
+use amble_sampling::CandidateBatch;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Mat, Par};
+
+use crate::config::MomentumConfig;
+use crate::env::Environment;
+use crate::error::{Error, Result};
+use crate::inputs::{SharedInputs, TerminalTarget, Trajectory, check_batch, write_row};
+use crate::model::{Axis, Condensed};
+use crate::objective::{Hessian, ObjectiveTerms, Problem, Weights};
+
+/// What one call of [`Refiner::refine_batch`] did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RefineStats {
+    /// The Hessian was (re)factored in this call (its key changed).
+    pub refactored: bool,
+    /// Relinearisation passes run.
+    pub passes: usize,
+    /// Per candidate, in batch order: `J` (`total`), `R_ep` (`r_ep`) and every
+    /// term, at the refined trajectory.
+    pub terms: Vec<ObjectiveTerms>,
+}
+
+/// What the cached factorisation depends on: N, dt, m and the shared
+/// `σ²_k` (the weights are fixed per [`Refiner`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Key {
+    samples: usize,
+    dt: u64,
+    mass: u64,
+    sigma2: Vec<u64>,
+}
+
+#[derive(Debug, Clone)]
+struct Factor {
+    key: Key,
+    cond: Condensed,
+    hess: Hessian,
+    /// Lower Cholesky factors of the condensed Hessians `GᵀQG + R·I` (only
+    /// the lower triangle is meaningful).
+    l_s: Mat<f64>,
+    l_d: Mat<f64>,
+}
+
+/// Reused buffers: per axis stacked states `X` (`3(N+1) × C`) and jerks /
+/// right-hand sides `U` (`N × C`).
+#[derive(Debug, Clone)]
+struct Scratch {
+    xs: Mat<f64>,
+    xd: Mat<f64>,
+    us: Mat<f64>,
+    ud: Mat<f64>,
+}
+
+/// The sampled polynomials' positions of the last refined batch, kept for
+/// the pull term of a later [`Refiner::polish`].
+#[derive(Debug, Clone, Default)]
+struct Sampled {
+    samples: usize,
+    s: Vec<f64>,
+    d: Vec<f64>,
+    valid: Vec<bool>,
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        let z = || Mat::zeros(0, 0);
+        Self {
+            xs: z(),
+            xd: z(),
+            us: z(),
+            ud: z(),
+        }
+    }
+}
+
+impl Sampled {
+    fn reset(&mut self, candidates: usize, samples: usize) {
+        if self.samples != samples || self.valid.len() != candidates {
+            self.samples = samples;
+            self.valid.clear();
+            self.valid.resize(candidates, false);
+            self.s.resize(candidates * samples, 0.0);
+            self.d.resize(candidates * samples, 0.0);
+        }
+    }
+
+    fn store(&mut self, batch: &CandidateBatch, c: usize) {
+        let r = batch.row(c);
+        let o = c * self.samples;
+        self.s[o..o + self.samples].copy_from_slice(&batch.s[r.clone()]);
+        self.d[o..o + self.samples].copy_from_slice(&batch.d[r]);
+        self.valid[c] = true;
+    }
+
+    pub(crate) fn get(&self, c: usize, samples: usize) -> Option<(&[f64], &[f64])> {
+        (self.samples == samples && self.valid.get(c) == Some(&true)).then(|| {
+            let o = c * samples;
+            (&self.s[o..o + samples], &self.d[o..o + samples])
+        })
+    }
+}
+
+/// The momentum-aware local optimiser (paper §III, eq. (mto_u_opt)):
+///
+/// $$ u^* = \arg\min_u J(u), \qquad \nabla_u J = 0 \text{ (discrete (EL))} $$
+///
+/// over the condensed model `X = F ξ_0 + G U` (eq. 7, exact discretisation).
+/// Without inequality constraints, `J`'s quadratic model has the Hessian
+/// `H = GᵀQG + R` per axis, which depends only on N, dt, m, the weights and
+/// the shared `σ²_k` — never on the candidate. `H` is factored once
+/// (`LLᵀ`, faer, sequential) and cached while that key is unchanged; each
+/// candidate is a column of the right-hand side `−Gᵀ(Q F ξ_0 + q)`. The
+/// saturation of the assistive cues, `v_des(β(s))`, `d_c(s)` and `F_int`
+/// are frozen at the iterate and relinearised for
+/// [`passes`](MomentumConfig::passes) passes. Because the quadratic part of
+/// each log-cosh potential bounds its curvature from above, each pass is a
+/// majorise–minimise step: `J` does not increase from pass to pass (for
+/// state-independent `v_des`, `d_c`, `F_int`), and the fixed point is a
+/// stationary point of `J`.
+///
+/// "Discretised backtracking along the horizon" (paper §III-C) is read as
+/// this condensed LQ solve, equivalent to the Riccati backward sweep.
+///
+/// # References
+/// Paper eq. (mto_obj), (mto_u_opt), (EL); ALGORITHM.md §3 "Solving".
+#[derive(Debug, Clone)]
+pub struct Refiner {
+    config: MomentumConfig,
+    factor: Option<Factor>,
+    scratch: Scratch,
+    sampled: Sampled,
+}
+
+impl Refiner {
+    /// A refiner with validated weights.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] from [`MomentumConfig::validate`].
+    pub fn new(config: MomentumConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            factor: None,
+            scratch: Scratch::default(),
+            sampled: Sampled::default(),
+        })
+    }
+
+    /// The weights in use.
+    #[must_use]
+    pub fn config(&self) -> &MomentumConfig {
+        &self.config
+    }
+
+    /// Refines every candidate of `batch` in place (rows `s … d_ddd`, `d_p`,
+    /// `d_pp`; the Cartesian columns are left stale: convert again), starting
+    /// exactly at `shared.xi0()`. `targets[c]` belongs to candidate `c`. The
+    /// sampled rows serve as the first linearisation point and as
+    /// `p_poly` of the pull term; their positions are kept for
+    /// [`polish`](Self::polish).
+    ///
+    /// # Errors
+    /// [`Error::ShapeMismatch`] / [`Error::InvalidGrid`] if the batch, the
+    /// targets and `shared` disagree; [`Error::NonFinite`] for a NaN or
+    /// negative `σ²`; [`Error::NotPositiveDefinite`] if the factorisation
+    /// fails.
+    pub fn refine_batch(
+        &mut self,
+        batch: &mut CandidateBatch,
+        targets: &[TerminalTarget],
+        shared: &SharedInputs,
+        env: &dyn Environment,
+    ) -> Result<RefineStats> {
+        if targets.len() != batch.len() {
+            return Err(Error::ShapeMismatch {
+                what: "targets",
+                expected: batch.len(),
+                found: targets.len(),
+            });
+        }
+        let (refactored, terms) = self.solve(batch, 0, targets, shared, env)?;
+        Ok(RefineStats {
+            refactored,
+            passes: self.config.passes,
+            terms,
+        })
+    }
+
+    /// The same problem for candidate `c` alone (a one-column solve with the
+    /// same cached factor): the reference for the batched solve in tests and
+    /// benchmarks.
+    ///
+    /// # Errors
+    /// As [`refine_batch`](Self::refine_batch), and
+    /// [`Error::NoSuchCandidate`].
+    pub fn refine_one(
+        &mut self,
+        batch: &mut CandidateBatch,
+        c: usize,
+        target: &TerminalTarget,
+        shared: &SharedInputs,
+        env: &dyn Environment,
+    ) -> Result<ObjectiveTerms> {
+        if c >= batch.len() {
+            return Err(Error::NoSuchCandidate {
+                index: c,
+                len: batch.len(),
+            });
+        }
+        let (_, terms) = self.solve(batch, c, std::slice::from_ref(target), shared, env)?;
+        Ok(terms[0])
+    }
+
+    /// Every term of `J` for `traj` (paper eq. (mto_obj)), with `sampled`
+    /// the candidate's sampled polynomial (its positions enter the pull
+    /// term) and the environment evaluated on `traj`.
+    ///
+    /// # Errors
+    /// [`Error::ShapeMismatch`] if the lengths of `traj`, `sampled` and
+    /// `shared.v_bar()` differ; [`Error::NonFinite`] for a bad `σ²`.
+    pub fn objective(
+        &self,
+        traj: &Trajectory,
+        sampled: &Trajectory,
+        target: &TerminalTarget,
+        shared: &SharedInputs,
+        env: &dyn Environment,
+    ) -> Result<ObjectiveTerms> {
+        let sigma2 = check_trajectories(traj, sampled, shared, env)?;
+        let p = Problem {
+            w: Weights::new(&self.config, shared.mass()),
+            dt: traj.dt,
+            shared,
+            sigma2: &sigma2,
+            env,
+        };
+        let (xs, xd) = traj.stacked();
+        let (ps, pd) = positions(sampled);
+        let (us, ud) = jerks(traj);
+        Ok(p.terms(target, &ps, &pd, &xs, &xd, &us, &ud))
+    }
+
+    /// Residual of the discrete Euler–Lagrange conditions (paper eq. (EL)):
+    /// `∂J/∂u_k`, `k = 0..N`, by the backward costate recursion
+    /// `λ_N = ∂J/∂ξ_N`, `λ_k = ∂J/∂ξ_k + Aᵀλ_{k+1}`,
+    /// `∂J/∂u_k = 2 dt λ_j u_k + Bᵀλ_{k+1}` — computed from the exact
+    /// (saturated) terms, independently of the condensed solve. `v_des`,
+    /// `d_c` and `F_int` are frozen at `traj`, so the residual vanishes at a
+    /// converged fixed point of the refinement.
+    ///
+    /// # Errors
+    /// As [`objective`](Self::objective).
+    pub fn gradient(
+        &self,
+        traj: &Trajectory,
+        sampled: &Trajectory,
+        target: &TerminalTarget,
+        shared: &SharedInputs,
+        env: &dyn Environment,
+    ) -> Result<Vec<[f64; 2]>> {
+        let sigma2 = check_trajectories(traj, sampled, shared, env)?;
+        let p = Problem {
+            w: Weights::new(&self.config, shared.mass()),
+            dt: traj.dt,
+            shared,
+            sigma2: &sigma2,
+            env,
+        };
+        let (xs, xd) = traj.stacked();
+        let (ps, pd) = positions(sampled);
+        let (us, ud) = jerks(traj);
+        Ok(p.gradient(target, &ps, &pd, &xs, &xd, &us, &ud))
+    }
+
+    /// Positions `(s_k, d_k)` of candidate `c`'s sampled polynomial, as kept
+    /// by the last refinement of a batch with `samples` samples per row.
+    pub(crate) fn sampled(&self, c: usize, samples: usize) -> Option<(&[f64], &[f64])> {
+        self.sampled.get(c, samples)
+    }
+
+    /// Refines candidates `first .. first + targets.len()` as the columns of
+    /// one solve.
+    fn solve(
+        &mut self,
+        batch: &mut CandidateBatch,
+        first: usize,
+        targets: &[TerminalTarget],
+        shared: &SharedInputs,
+        env: &dyn Environment,
+    ) -> Result<(bool, Vec<ObjectiveTerms>)> {
+        let n1 = check_batch(batch, shared)?;
+        let n = n1 - 1;
+        let dt = batch.dt;
+        let sigma2 = sigma2_profile(env, n1)?;
+        let problem = Problem {
+            w: Weights::new(&self.config, shared.mass()),
+            dt,
+            shared,
+            sigma2: &sigma2,
+            env,
+        };
+        let refactored = self.ensure_factor(&problem, n1)?;
+        let Self {
+            config,
+            factor,
+            scratch,
+            sampled,
+        } = self;
+        let Some(fac) = factor.as_ref() else {
+            unreachable!("ensure_factor leaves a factor")
+        };
+        let count = targets.len();
+        if count == 0 {
+            return Ok((refactored, Vec::new()));
+        }
+        let rows = 3 * n1;
+        for m in [&mut scratch.xs, &mut scratch.xd] {
+            m.resize_with(rows, count, |_, _| 0.0);
+        }
+        for m in [&mut scratch.us, &mut scratch.ud] {
+            m.resize_with(n, count, |_, _| 0.0);
+        }
+
+        // The sampled rows: pull targets and first linearisation point.
+        sampled.reset(batch.len(), n1);
+        for j in 0..count {
+            let c = first + j;
+            sampled.store(batch, c);
+            let r = batch.row(c);
+            let (xs, xd) = (
+                scratch.xs.col_as_slice_mut(j),
+                scratch.xd.col_as_slice_mut(j),
+            );
+            for (k, i) in r.enumerate() {
+                xs[3 * k..3 * k + 3].copy_from_slice(&[batch.s[i], batch.s_d[i], batch.s_dd[i]]);
+                xd[3 * k..3 * k + 3].copy_from_slice(&[batch.d[i], batch.d_d[i], batch.d_dd[i]]);
+            }
+        }
+
+        // Shared free response F ξ_0 per axis.
+        let (x0s, x0d) = shared.x0_axes();
+        let free = |x0: &[f64; 3]| -> Vec<f64> {
+            (0..rows)
+                .map(|i| (0..3).map(|c| fac.cond.f[(i, c)] * x0[c]).sum())
+                .collect()
+        };
+        let (fs, fd) = (free(&x0s), free(&x0d));
+
+        let axis = Axis::new(dt);
+        let (mut b_s, mut b_d) = (vec![0.0; rows], vec![0.0; rows]);
+        for _ in 0..config.passes {
+            // Right-hand sides −Gᵀ(Q F ξ_0 + q), one column per candidate.
+            for (j, target) in targets.iter().enumerate() {
+                let (ps, pd) = sampled.get(first + j, n1).expect("stored above");
+                let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
+                problem.linear(target, ps, pd, xs, xd, &mut b_s, &mut b_d);
+                for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(&fs)) {
+                    *b += q * f;
+                }
+                for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(&fd)) {
+                    *b += q * f;
+                }
+                adjoint(&axis, &b_s, scratch.us.col_as_slice_mut(j));
+                adjoint(&axis, &b_d, scratch.ud.col_as_slice_mut(j));
+            }
+            // One multi-right-hand-side solve per axis: H U = −Gᵀ(…).
+            for (l, u) in [(&fac.l_s, &mut scratch.us), (&fac.l_d, &mut scratch.ud)] {
+                solve_lower_triangular_in_place(l.as_ref(), u.as_mut(), Par::Seq);
+                solve_upper_triangular_in_place(l.transpose(), u.as_mut(), Par::Seq);
+            }
+            // X = F ξ_0 + G U, by the exact recursion (ξ_0 exactly).
+            for j in 0..count {
+                simulate(
+                    &axis,
+                    x0s,
+                    scratch.us.col_as_slice(j),
+                    scratch.xs.col_as_slice_mut(j),
+                );
+                simulate(
+                    &axis,
+                    x0d,
+                    scratch.ud.col_as_slice(j),
+                    scratch.xd.col_as_slice_mut(j),
+                );
+            }
+        }
+
+        // Write back, ξ_0 exactly, and score.
+        let mut terms = Vec::with_capacity(count);
+        for (j, target) in targets.iter().enumerate() {
+            let c = first + j;
+            let (xs, xd) = (
+                scratch.xs.col_as_slice_mut(j),
+                scratch.xd.col_as_slice_mut(j),
+            );
+            xs[..3].copy_from_slice(&x0s);
+            xd[..3].copy_from_slice(&x0d);
+            let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
+            let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
+            write_row(batch, c, xs, xd, us, ud);
+            let (ps, pd) = sampled.get(c, n1).expect("stored above");
+            terms.push(problem.terms(target, ps, pd, xs, xd, us, ud));
+        }
+        Ok((refactored, terms))
+    }
+
+    /// Builds and factors the condensed Hessians unless the cached key
+    /// matches; returns whether it refactored.
+    fn ensure_factor(&mut self, problem: &Problem<'_>, samples: usize) -> Result<bool> {
+        let key = Key {
+            samples,
+            dt: problem.dt.to_bits(),
+            mass: problem.shared.mass().to_bits(),
+            sigma2: problem.sigma2.iter().map(|v| v.to_bits()).collect(),
+        };
+        if self.factor.as_ref().is_some_and(|f| f.key == key) {
+            return Ok(false);
+        }
+        self.factor = None;
+        let n = samples - 1;
+        let cond = Condensed::new(&Axis::new(problem.dt), n);
+        let hess = problem.hessian();
+        let l_s =
+            condensed_factor(&cond.g, &hess.qs, hess.r).ok_or(Error::NotPositiveDefinite {
+                axis: "longitudinal",
+            })?;
+        let l_d = condensed_factor(&cond.g, &hess.qd, hess.r)
+            .ok_or(Error::NotPositiveDefinite { axis: "lateral" })?;
+        self.factor = Some(Factor {
+            key,
+            cond,
+            hess,
+            l_s,
+            l_d,
+        });
+        Ok(true)
+    }
+}
+
+/// `σ²_k`, `k = 0..=N`, checked finite and ≥ 0.
+fn sigma2_profile(env: &dyn Environment, samples: usize) -> Result<Vec<f64>> {
+    let sigma2: Vec<f64> = (0..samples).map(|k| env.sigma2(k)).collect();
+    if let Some(&v) = sigma2.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        return Err(Error::NonFinite {
+            what: "sigma2",
+            value: v,
+        });
+    }
+    Ok(sigma2)
+}
+
+fn check_trajectories(
+    traj: &Trajectory,
+    sampled: &Trajectory,
+    shared: &SharedInputs,
+    env: &dyn Environment,
+) -> Result<Vec<f64>> {
+    let n1 = shared.v_bar().len();
+    if !(traj.dt.is_finite() && traj.dt > 0.0) {
+        return Err(Error::InvalidGrid {
+            dt: traj.dt,
+            samples: traj.states.len(),
+        });
+    }
+    for (what, len, want) in [
+        ("traj.states", traj.states.len(), n1),
+        ("traj.jerk", traj.jerk.len(), n1 - 1),
+        ("sampled.states", sampled.states.len(), n1),
+    ] {
+        if len != want {
+            return Err(Error::ShapeMismatch {
+                what,
+                expected: want,
+                found: len,
+            });
+        }
+    }
+    sigma2_profile(env, n1)
+}
+
+fn positions(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
+    (
+        t.states.iter().map(|x| x.s).collect(),
+        t.states.iter().map(|x| x.d).collect(),
+    )
+}
+
+fn jerks(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
+    (
+        t.jerk.iter().map(|u| u[0]).collect(),
+        t.jerk.iter().map(|u| u[1]).collect(),
+    )
+}
+
+/// Lower Cholesky factor of `Gᵀ diag(q) G + r I` (faer, sequential).
+///
+/// `H` is formed by plain loops rather than faer's `matmul`: on x86-64 with
+/// AVX-512, faer 0.24 dispatches such shapes to `private-gemm-x86`, whose
+/// kernels return without `vzeroupper`; every legacy-SSE instruction in the
+/// process then runs ~20× slower until something clears the upper state
+/// (measured in this crate's bench). The triangular solves do not do this.
+fn condensed_factor(g: &Mat<f64>, q: &[f64], r: f64) -> Option<Mat<f64>> {
+    let n = g.ncols();
+    let mut h = Mat::zeros(n, n);
+    for j in 0..n {
+        let gj = g.col_as_slice(j);
+        for i in j..n {
+            let gi = g.col_as_slice(i);
+            let v: f64 = gi.iter().zip(gj).zip(q).map(|((a, b), w)| a * w * b).sum();
+            h[(i, j)] = v;
+            h[(j, i)] = v;
+        }
+        h[(j, j)] += r;
+    }
+    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
+        n,
+        Par::Seq,
+        Default::default(),
+    ));
+    let stack = MemStack::new(&mut mem);
+    cholesky_in_place(
+        h.as_mut(),
+        Default::default(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    )
+    .ok()?;
+    Some(h)
+}
+
+/// `out = −Gᵀ b` for one axis by the backward (costate) recursion
+/// `λ_N = b_N`, `λ_k = b_k + Aᵀλ_{k+1}`, `(Gᵀb)_k = Bᵀλ_{k+1}`: O(N) instead
+/// of the dense product.
+fn adjoint(axis: &Axis, b: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    let (a, bb) = (&axis.a, &axis.b);
+    let mut lam = [b[3 * n], b[3 * n + 1], b[3 * n + 2]];
+    for k in (0..n).rev() {
+        out[k] = -(bb[0] * lam[0] + bb[1] * lam[1] + bb[2] * lam[2]);
+        if k > 0 {
+            let o = 3 * k;
+            lam = [
+                b[o] + a[0][0] * lam[0],
+                b[o + 1] + a[0][1] * lam[0] + a[1][1] * lam[1],
+                b[o + 2] + a[0][2] * lam[0] + a[1][2] * lam[1] + a[2][2] * lam[2],
+            ];
+        }
+    }
+}
+
+/// Stacked states `x = [x_0; …; x_N]` of one axis from `x0` and the jerks.
+fn simulate(axis: &Axis, x0: [f64; 3], u: &[f64], x: &mut [f64]) {
+    let mut s = x0;
+    x[..3].copy_from_slice(&s);
+    for (k, uk) in u.iter().enumerate() {
+        s = axis.step(s, *uk);
+        x[3 * (k + 1)..3 * (k + 2)].copy_from_slice(&s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn structured_products_match_the_dense_condensed_matrices() {
+        let axis = Axis::new(0.1);
+        let n = 9;
+        let cond = Condensed::new(&axis, n);
+        let b: Vec<f64> = (0..3 * (n + 1)).map(|i| (i as f64 * 0.37).cos()).collect();
+        let mut g = vec![0.0; n];
+        adjoint(&axis, &b, &mut g);
+        for (j, gj) in g.iter().enumerate() {
+            let dense: f64 = (0..3 * (n + 1)).map(|i| cond.g[(i, j)] * b[i]).sum();
+            assert_relative_eq!(*gj, -dense, epsilon = 1e-12);
+        }
+        let x0 = [0.2, -0.4, 0.9];
+        let u: Vec<f64> = (0..n).map(|k| (k as f64).sin()).collect();
+        let mut x = vec![0.0; 3 * (n + 1)];
+        simulate(&axis, x0, &u, &mut x);
+        for (i, xi) in x.iter().enumerate() {
+            let dense: f64 = (0..3).map(|c| cond.f[(i, c)] * x0[c]).sum::<f64>()
+                + (0..n).map(|j| cond.g[(i, j)] * u[j]).sum::<f64>();
+            assert_relative_eq!(*xi, dense, epsilon = 1e-12);
+        }
+    }
+}
