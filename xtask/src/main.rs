@@ -1,2 +1,227 @@
-//! Amble task runner.
-fn main() {}
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | ci`.
+
+mod inspect;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use amble::device::DeviceModel;
+use amble::scenario::{Format, Scenario};
+use amble::{Method, Planner, PlannerConfig};
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "Amble tasks: demos, runs, checks")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the bundled walkway scenarios with the bundled walker, both methods.
+    Demo {
+        /// Fewer scenarios' worth of output (used by CI).
+        #[arg(long)]
+        quick: bool,
+        /// Output folder.
+        #[arg(long, default_value = "target/demo")]
+        out: PathBuf,
+    },
+    /// Print what a scenario file holds.
+    Inspect {
+        /// CommonRoad XML or walkway TOML file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// One JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run one scenario in closed loop and write metrics.json, trajectory.csv, cycles.jsonl.
+    Simulate {
+        /// CommonRoad XML or walkway TOML file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// baseline | proposed | regulation_only | momentum_only.
+        #[arg(long, default_value = "proposed")]
+        method: Method,
+        /// Device profile (TOML); default: the bundled car for CommonRoad, the walker for walkways.
+        #[arg(long)]
+        device: Option<PathBuf>,
+        /// Planner configuration (TOML); default: built-in defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Replan every N steps.
+        #[arg(long, default_value_t = 1)]
+        replan: usize,
+        /// Output folder; default target/simulate/SCENARIO/METHOD.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run what CI runs (.ci/run).
+    Ci,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo { quick, out } => demo(quick, &out),
+        Command::Inspect { scenario, json } => inspect::run(&scenario, json),
+        Command::Simulate { scenario, method, device, config, replan, out } => {
+            simulate(&scenario, method, device.as_deref(), config.as_deref(), replan, out)
+        }
+        Command::Ci => ci(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The workspace root (xtask lives one level below it).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+fn default_device(scenario: &Scenario) -> DeviceModel {
+    match scenario.format {
+        Format::Walkway => amble::device::bundled_walker(),
+        _ => amble::device::bundled_vehicle(),
+    }
+}
+
+fn load_device(path: Option<&Path>, scenario: &Scenario) -> Result<DeviceModel> {
+    match path {
+        Some(p) => Ok(DeviceModel::from_profile_file(p)?),
+        None => Ok(default_device(scenario)),
+    }
+}
+
+fn progress_bar(len: usize, label: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix:>28} [{bar:30}] {pos}/{len} steps {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_string());
+    bar
+}
+
+fn run_one(
+    scenario: &Scenario,
+    device: DeviceModel,
+    config: PlannerConfig,
+    replan: usize,
+    out: &Path,
+) -> Result<amble_eval::RunResult> {
+    let mut planner = Planner::new(config, device)?;
+    let sim = amble_eval::SimConfig { replan_every: replan, ..amble_eval::SimConfig::default() };
+    let label = format!("{} {}", scenario.name, planner.config().method.name());
+    let bar = progress_bar(0, &label);
+    let started = std::time::Instant::now();
+    let result = amble_eval::run(scenario, &mut planner, &sim, false, |step, total| {
+        if started.elapsed().as_secs_f64() > 1.0 {
+            bar.set_length(total as u64);
+            bar.set_position(step as u64);
+        }
+    })?;
+    bar.finish_and_clear();
+    result.write(out)?;
+    Ok(result)
+}
+
+fn simulate(
+    scenario_path: &Path,
+    method: Method,
+    device: Option<&Path>,
+    config: Option<&Path>,
+    replan: usize,
+    out: Option<PathBuf>,
+) -> Result<()> {
+    let scenario = amble::scenario::load(scenario_path)?;
+    let device = load_device(device, &scenario)?;
+    let mut cfg = match config {
+        Some(p) => PlannerConfig::from_file(p)?,
+        None => PlannerConfig::default(),
+    };
+    cfg.method = method;
+    let out = out.unwrap_or_else(|| {
+        root().join("target/simulate").join(&scenario.name).join(method.name())
+    });
+    let r = run_one(&scenario, device, cfg, replan, &out)?;
+    let m = &r.metrics;
+    println!(
+        "{} / {}: {:?} after {:.1} s, goal {}, collision {}, jerk_long median {:.3}, feasible {:.1} %, cycle {:.2} ms",
+        m.scenario,
+        m.method,
+        r.stop,
+        m.outcome.time_s,
+        m.outcome.goal_reached,
+        m.outcome.collision,
+        m.jerk_long.median,
+        100.0 * m.feasibility.feasible_ratio,
+        m.timing.cycle_ms_median
+    );
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn demo(quick: bool, out: &Path) -> Result<()> {
+    let dir = root().join("scenarios/walkway");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if quick {
+        files.truncate(1);
+    }
+    if files.is_empty() {
+        bail!("no walkway scenarios in {}", dir.display());
+    }
+    let out = if out.is_absolute() { out.to_path_buf() } else { root().join(out) };
+    println!(
+        "{:<24} {:<9} {:>5} {:>9} {:>11} {:>11} {:>9} {:>9}",
+        "scenario", "method", "goal", "collision", "jerk_long", "jerk_jump", "feasible", "cycle_ms"
+    );
+    for f in &files {
+        let scenario = amble::scenario::load(f)?;
+        for method in [Method::Baseline, Method::Proposed] {
+            let cfg = PlannerConfig::for_method(method);
+            let dir = out.join(&scenario.name).join(method.name());
+            let r = run_one(&scenario, amble::device::bundled_walker(), cfg, 1, &dir)?;
+            let m = &r.metrics;
+            println!(
+                "{:<24} {:<9} {:>5} {:>9} {:>11.3} {:>11.3} {:>8.1}% {:>9.2}",
+                m.scenario,
+                m.method,
+                m.outcome.goal_reached,
+                m.outcome.collision,
+                m.jerk_long.median,
+                m.boundary_jump.jerk_jump_mean,
+                100.0 * m.feasibility.feasible_ratio,
+                m.timing.cycle_ms_median
+            );
+        }
+    }
+    println!("results under {}", out.display());
+    Ok(())
+}
+
+fn ci() -> Result<()> {
+    let status = std::process::Command::new("bash")
+        .arg(root().join(".ci/run"))
+        .current_dir(root())
+        .status()
+        .context("running .ci/run")?;
+    if !status.success() {
+        bail!(".ci/run failed ({status})");
+    }
+    Ok(())
+}

@@ -54,7 +54,9 @@ pub struct MomentumConfig {
     /// Default 0.1.
     pub lambda_s: f64,
     /// `ℓ_j`, s⁴: jerk regulariser `λ_j ‖u‖²`, `λ_j = ℓ_j m`; must be > 0
-    /// (it keeps the Hessian positive definite). Default 0.01.
+    /// (it keeps the Hessian positive definite). Default 2: with 0.01 the
+    /// refined walker plans from standstill all broke the 1 m/s³ jerk limit
+    /// (closed-loop sweep, see docs/FIDELITY.md).
     pub lambda_j: f64,
     /// `ℓ_u`, 1/s²: robustness weight `λ_u = ℓ_u m` on
     /// `Ψ_u = σ²(t)(1 + c_u ṡ²)` with `σ²` in m². Default 1.
@@ -96,7 +98,7 @@ impl Default for MomentumConfig {
             f_bar_d: 0.5,
             interaction: 1.0,
             lambda_s: 0.1,
-            lambda_j: 0.01,
+            lambda_j: 2.0,
             lambda_u: 1.0,
             c_u: 1.0,
             w_track: 1.0,

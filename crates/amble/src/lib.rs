@@ -1,1 +1,53 @@
-//! amble: Amble: smooth, temporally consistent trajectories for assistive navigation.
+//! Amble: smooth, temporally consistent trajectories for assistive
+//! navigation (smart walkers, guide robots), by the Frenet-frame sampling
+//! planner of the paper with endpoint regulation and momentum-aware
+//! optimisation, and the peer's baseline (Frenetix) beside it.
+//!
+//! This facade re-exports each layer as a module and adds only the wiring:
+//! [`Planner`] runs one planning cycle (ALGORITHM.md §0).
+//!
+//! ```
+//! use amble::prelude::*;
+//! let scenario = amble::scenario::load(concat!(env!("CARGO_MANIFEST_DIR"),
+//!     "/../../scenarios/walkway/corridor_pedestrians.toml"))?;
+//! let mut planner = Planner::new(PlannerConfig::for_method(Method::Proposed),
+//!     amble::device::bundled_walker())?;
+//! let start = planner.initial_point(&scenario.task.initial, scenario.task.t0, &scenario.world)?;
+//! let state = PlanningState { t: scenario.task.t0, cartesian: start.cartesian(),
+//!     frenet: Some(start), desired_speed: 1.0 };
+//! let plan = planner.plan(&state, &scenario.world, None)?;
+//! assert_eq!(plan.status, PlanStatus::Ok);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod config;
+mod cost;
+mod plan;
+mod planner;
+mod proposed;
+
+pub use amble_device as device;
+pub use amble_feasibility as feasibility;
+pub use amble_momentum as momentum;
+pub use amble_path as path;
+pub use amble_regulation as regulation;
+pub use amble_sampling as sampling;
+pub use amble_scenario as scenario;
+pub use amble_world as world;
+
+pub use config::{ConfigError, CostWeights, LateralRange, Method, PlannerConfig, PredictionConfig};
+pub use plan::{
+    CandidateRecord, CostTerms, Plan, PlanStatus, PolishRecord, StageTiming, TrajectoryPoint,
+};
+pub use planner::{PlanError, Planner, PlannerError, PlanningState};
+pub use proposed::InteractionConfig;
+
+/// The handful of names most users need.
+pub mod prelude {
+    pub use crate::{
+        Method, Plan, PlanStatus, Planner, PlannerConfig, PlanningState, TrajectoryPoint,
+    };
+    pub use amble_device::DeviceModel;
+    pub use amble_path::{CartesianState, FrenetState};
+    pub use amble_world::{Task, World};
+}

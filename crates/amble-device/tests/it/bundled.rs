@@ -27,8 +27,8 @@ fn walker_numbers() {
     assert_relative_eq!(w.limits.v_max, 1.4);
     assert_relative_eq!(w.desired_speed, 1.0);
     assert_relative_eq!(w.limits.a_max, 0.5);
-    assert_eq!(w.limits.j_long_max, Some(1.0));
-    assert_eq!(w.limits.j_lat_max, Some(1.0));
+    assert_eq!(w.limits.j_long_max, Some(2.0));
+    assert_eq!(w.limits.j_lat_max, Some(2.0));
     assert_relative_eq!(w.limits.kappa_max, 2.0);
     assert_relative_eq!(w.limits.kappa_dot_max, 2.0);
     assert_eq!(w.limits.yaw_rate_max, Some(1.0));

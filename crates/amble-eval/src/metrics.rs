@@ -1,0 +1,308 @@
+//! The figures of METRICS.md computed from a run's records. The key names of
+//! [`Metrics`] are a contract read by outside scripts: never rename or drop
+//! one; add new ones beside them.
+
+use serde::Serialize;
+
+/// `median`, `iqr`, `p95`, `max_abs` of |x| (METRICS.md `jerk_long`,
+/// `jerk_lat`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct AbsStats {
+    /// Median of |x|.
+    pub median: f64,
+    /// p75 − p25 of |x|.
+    pub iqr: f64,
+    /// 95th percentile of |x|.
+    pub p95: f64,
+    /// max |x|.
+    pub max_abs: f64,
+}
+
+impl AbsStats {
+    /// Statistics of the absolute values (0 for an empty input).
+    #[must_use]
+    pub fn of(values: &[f64]) -> Self {
+        let mut a: Vec<f64> = values.iter().map(|v| v.abs()).filter(|v| v.is_finite()).collect();
+        if a.is_empty() {
+            return Self::default();
+        }
+        a.sort_by(f64::total_cmp);
+        Self {
+            median: quantile_sorted(&a, 0.5),
+            iqr: quantile_sorted(&a, 0.75) - quantile_sorted(&a, 0.25),
+            p95: quantile_sorted(&a, 0.95),
+            max_abs: a[a.len() - 1],
+        }
+    }
+}
+
+/// Linear-interpolation quantile (numpy's default) of sorted data.
+#[must_use]
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let pos = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = pos.ceil() as usize;
+    let w = pos - lo as f64;
+    sorted[lo] * (1.0 - w) + sorted[hi] * w
+}
+
+/// Median of unsorted data.
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
+    let mut a: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    a.sort_by(f64::total_cmp);
+    quantile_sorted(&a, 0.5)
+}
+
+/// METRICS.md `boundary_jump`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct BoundaryJump {
+    /// Mean |a_new(t0) − a_old(t0)| over replanning steps, m/s².
+    pub accel_jump_mean: f64,
+    /// Mean |j_new(t0) − j_old(t0)|, m/s³.
+    pub jerk_jump_mean: f64,
+    /// Max |j_new(t0) − j_old(t0)|, m/s³.
+    pub jerk_jump_max: f64,
+}
+
+/// METRICS.md `plan_consistency`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct PlanConsistency {
+    /// Mean over cycles of the mean distance between new and previous plan
+    /// at the same times, m.
+    pub position_gap_mean: f64,
+    /// Mean |d_new − d_prev| at the previous plan's terminal time, m.
+    pub terminal_d_jump_mean: f64,
+    /// Cycles whose plan passes an obstacle on the other side than the
+    /// previous plan (or flips the sign of the terminal offset by > 0.3 m).
+    pub side_flips: u64,
+}
+
+/// METRICS.md `endpoint_nn`: nearest-neighbour distance of candidate
+/// endpoints, pooled over cycles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct EndpointNn {
+    /// Mean, m.
+    pub mean: f64,
+    /// Standard deviation (population), m.
+    pub std: f64,
+    /// Minimum, m.
+    pub min: f64,
+    /// Maximum, m.
+    pub max: f64,
+    /// std / mean.
+    pub cv: f64,
+}
+
+impl EndpointNn {
+    /// Statistics of pooled distances.
+    #[must_use]
+    pub fn of(d: &[f64]) -> Self {
+        if d.is_empty() {
+            return Self::default();
+        }
+        let n = d.len() as f64;
+        let mean = d.iter().sum::<f64>() / n;
+        let var = d.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+        let std = var.sqrt();
+        Self {
+            mean,
+            std,
+            min: d.iter().copied().fold(f64::INFINITY, f64::min),
+            max: d.iter().copied().fold(0.0, f64::max),
+            cv: if mean > 0.0 { std / mean } else { 0.0 },
+        }
+    }
+}
+
+/// For each point, the distance to its nearest other point (exact; grid
+/// hashing keeps it near-linear). Points are `(s, d)`, m.
+#[must_use]
+pub fn nearest_neighbour_distances(points: &[[f64; 2]]) -> Vec<f64> {
+    let n = points.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    // brute force is fine up to a few thousand points per cycle
+    let mut out = vec![f64::INFINITY; n];
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = (points[i][0] - points[j][0]).hypot(points[i][1] - points[j][1]);
+            if d < out[i] {
+                out[i] = d;
+            }
+            if d < out[j] {
+                out[j] = d;
+            }
+        }
+    }
+    out
+}
+
+/// Per-reason infeasibility rates (METRICS.md `feasibility.infeasible_rate`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct InfeasibleRate {
+    /// Speed outside `[0, v_max]`.
+    pub velocity: f64,
+    /// Tangential acceleration beyond its limit.
+    pub acceleration: f64,
+    /// Jerk beyond its limit.
+    pub jerk: f64,
+    /// Curvature beyond κ_max.
+    pub curvature: f64,
+    /// Yaw rate beyond its limit.
+    pub yaw_rate: f64,
+    /// Curvature rate beyond κ̇_max.
+    pub curvature_rate: f64,
+    /// Lateral acceleration beyond its limit.
+    pub lateral_acceleration: f64,
+    /// Collision with an obstacle or the corridor bounds.
+    pub collision: f64,
+}
+
+impl InfeasibleRate {
+    /// From counts in the order of `amble::feasibility::Reason::ALL`.
+    #[must_use]
+    pub fn from_counts(counts: &[u64; 8], total: u64) -> Self {
+        let r = |i: usize| if total > 0 { counts[i] as f64 / total as f64 } else { 0.0 };
+        Self {
+            velocity: r(0),
+            acceleration: r(1),
+            jerk: r(2),
+            curvature: r(3),
+            yaw_rate: r(4),
+            curvature_rate: r(5),
+            lateral_acceleration: r(6),
+            collision: r(7),
+        }
+    }
+}
+
+/// METRICS.md `feasibility`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct Feasibility {
+    /// Candidates over all cycles.
+    pub candidates: u64,
+    /// Feasible share of all candidates.
+    pub feasible_ratio: f64,
+    /// Share of all candidates failing each check.
+    pub infeasible_rate: InfeasibleRate,
+}
+
+/// METRICS.md `outcome`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct Outcome {
+    /// The goal region was reached.
+    pub goal_reached: bool,
+    /// The device footprint touched an obstacle.
+    pub collision: bool,
+    /// Executed steps.
+    pub steps: u64,
+    /// Executed time, s.
+    pub time_s: f64,
+    /// Cycles with no feasible candidate.
+    pub emergency_cycles: u64,
+    /// Smallest footprint–obstacle distance along the executed path, m
+    /// (a large sentinel, 1e9, where there are no obstacles).
+    pub min_clearance: f64,
+    /// Mean executed speed, m/s.
+    pub mean_speed: f64,
+}
+
+/// METRICS.md `timing`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct Timing {
+    /// Threads the planner used.
+    pub threads: u32,
+    /// Median wall time per planning cycle, ms.
+    pub cycle_ms_median: f64,
+    /// 95th percentile, ms.
+    pub cycle_ms_p95: f64,
+    /// Median candidates per cycle.
+    pub candidates_median: f64,
+    /// Median over cycles of candidates / cycle wall time, 1/s.
+    pub candidates_per_s: f64,
+}
+
+/// The whole `metrics.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct Metrics {
+    /// Scenario name.
+    pub scenario: String,
+    /// Planner method.
+    pub method: String,
+    /// Device name.
+    pub device: String,
+    /// Hash of the planner configuration (hex).
+    pub config_hash: String,
+    /// Outcome.
+    pub outcome: Outcome,
+    /// Executed longitudinal jerk s⃛.
+    pub jerk_long: AbsStats,
+    /// Executed lateral jerk d⃛.
+    pub jerk_lat: AbsStats,
+    /// max |a| (Cartesian, tangential and normal combined), m/s².
+    pub accel_peak: f64,
+    /// max |a_tangential|, m/s².
+    pub accel_long_peak: f64,
+    /// max |v²κ|, m/s².
+    pub accel_lat_peak: f64,
+    /// RMS of the second difference of the executed speed, m/s.
+    pub velocity_roughness: f64,
+    /// Boundary jumps at replanning.
+    pub boundary_jump: BoundaryJump,
+    /// Plan-to-plan consistency.
+    pub plan_consistency: PlanConsistency,
+    /// Endpoint nearest-neighbour distances.
+    pub endpoint_nn: EndpointNn,
+    /// Feasibility.
+    pub feasibility: Feasibility,
+    /// Timing.
+    pub timing: Timing,
+}
+
+/// RMS of the second difference of a sequence.
+#[must_use]
+pub fn second_difference_rms(v: &[f64]) -> f64 {
+    if v.len() < 3 {
+        return 0.0;
+    }
+    let n = v.len() - 2;
+    (v.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2)).sum::<f64>() / n as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn abs_stats_match_numpy() {
+        // numpy: np.percentile(abs(x), [25, 50, 75, 95]) of 1..=10 with signs
+        let x: Vec<f64> = (1..=10).map(|i| if i % 2 == 0 { i as f64 } else { -(i as f64) }).collect();
+        let s = AbsStats::of(&x);
+        assert_relative_eq!(s.median, 5.5);
+        assert_relative_eq!(s.iqr, 7.75 - 3.25);
+        assert_relative_eq!(s.p95, 9.55, epsilon = 1e-12);
+        assert_relative_eq!(s.max_abs, 10.0);
+    }
+
+    #[test]
+    fn nearest_neighbours_are_exact() {
+        let p = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [3.0, 4.0]];
+        assert_eq!(nearest_neighbour_distances(&p), vec![1.0, 1.0, 2.0, 4.0]);
+        let e = EndpointNn::of(&[1.0, 1.0, 2.0, 4.0]);
+        assert_relative_eq!(e.mean, 2.0);
+        assert_relative_eq!(e.std, (1.5f64).sqrt());
+        assert_relative_eq!(e.cv, (1.5f64).sqrt() / 2.0);
+    }
+
+    #[test]
+    fn roughness_of_linear_is_zero() {
+        assert_relative_eq!(second_difference_rms(&[1.0, 2.0, 3.0, 4.0]), 0.0);
+        assert_relative_eq!(second_difference_rms(&[0.0, 1.0, 0.0]), 2.0);
+    }
+}

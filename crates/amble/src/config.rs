@@ -1,0 +1,276 @@
+//! Planner configuration: the method, and every parameter of every stage,
+//! with defaults. Loaded from TOML (`deny_unknown_fields`, so a typo is an
+//! error naming the field and line, not a silently ignored setting).
+
+use std::path::Path;
+
+/// Which planner runs (ALGORITHM.md §0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The peer's method (Frenetix): independent terminal grid, jerk-based cost.
+    Baseline,
+    /// Endpoint regulation + momentum-aware refinement (the paper's method).
+    Proposed,
+    /// Ablation: regulated endpoints, no refinement, baseline cost + λ_ep R_ep.
+    RegulationOnly,
+    /// Ablation: baseline grid refined by the momentum-aware optimisation.
+    MomentumOnly,
+}
+
+impl Method {
+    /// All four methods.
+    pub const ALL: [Method; 4] =
+        [Method::Baseline, Method::Proposed, Method::RegulationOnly, Method::MomentumOnly];
+
+    /// The name used in files and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Baseline => "baseline",
+            Method::Proposed => "proposed",
+            Method::RegulationOnly => "regulation_only",
+            Method::MomentumOnly => "momentum_only",
+        }
+    }
+
+    /// Whether endpoints come from the regulation crate.
+    #[must_use]
+    pub fn regulates(self) -> bool {
+        matches!(self, Method::Proposed | Method::RegulationOnly)
+    }
+
+    /// Whether candidates are refined by the momentum optimisation.
+    #[must_use]
+    pub fn refines(self) -> bool {
+        matches!(self, Method::Proposed | Method::MomentumOnly)
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown method `{s}` (baseline, proposed, regulation_only, momentum_only)"))
+    }
+}
+
+/// The peer's cost weights (Frenetix default configuration).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostWeights {
+    /// Squared longitudinal jerk integral `∫ s⃛² dt`.
+    pub jerk_long: f64,
+    /// Squared lateral jerk integral `∫ d⃛² dt`.
+    pub jerk_lat: f64,
+    /// `‖v_{N/2..N} − v_des‖₂ + (v_N − v_des)²`.
+    pub velocity_offset: f64,
+    /// `(Σ|d_k| + 5|d_N|)/(N + 1 + 4)` (d from the corridor centre for walkers).
+    pub distance_to_reference: f64,
+    /// Collision-probability proxy against predicted obstacles.
+    pub prediction: f64,
+}
+
+impl Default for CostWeights {
+    fn default() -> Self {
+        Self {
+            jerk_long: 0.2,
+            jerk_lat: 0.2,
+            velocity_offset: 1.0,
+            distance_to_reference: 5.0,
+            prediction: 0.2,
+        }
+    }
+}
+
+/// Where the baseline's lateral terminal offsets are sampled.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LateralRange {
+    /// Vehicles: fixed `[−3, 3]` m (the peer); walkers and robots: the corridor.
+    Auto,
+    /// A fixed range, m.
+    Fixed {
+        /// Lowest offset.
+        min: f64,
+        /// Highest offset.
+        max: f64,
+    },
+    /// The corridor at the current s, narrowed by half-width and margin.
+    Corridor,
+}
+
+/// The prediction (collision-probability) cost, shared by all methods.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PredictionConfig {
+    /// Position uncertainty of a prediction at t0, m.
+    pub sigma0: f64,
+    /// Its growth rate, m/s.
+    pub sigma_rate: f64,
+    /// Obstacles farther than this from the device are ignored, m.
+    pub radius: f64,
+}
+
+impl Default for PredictionConfig {
+    fn default() -> Self {
+        Self { sigma0: 0.2, sigma_rate: 0.3, radius: 15.0 }
+    }
+}
+
+/// Everything the planner needs besides the device.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Which method runs.
+    pub method: Method,
+    /// Grid, horizons, density level, low-speed switch.
+    pub sampling: amble_sampling::SamplingConfig,
+    /// Lateral range of the baseline grid.
+    pub lateral: LateralRange,
+    /// Checks and the safety margin (identical for all methods).
+    pub feasibility: amble_feasibility::FeasibilityConfig,
+    /// Baseline cost weights.
+    pub cost: CostWeights,
+    /// Prediction cost.
+    pub prediction: PredictionConfig,
+    /// Endpoint regulation (proposed, regulation_only).
+    pub regulation: amble_regulation::RegulationConfig,
+    /// Momentum-aware optimisation (proposed, momentum_only).
+    pub momentum: amble_momentum::MomentumConfig,
+    /// Interaction force of obstacles in the momentum objective.
+    pub interaction: crate::proposed::InteractionConfig,
+    /// Slow-down on irregular surface, `v_des(β) = v_nom (1 − γ β)`.
+    pub surface_gamma: f64,
+    /// Polish the winner with the constrained QP.
+    pub polish: bool,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            method: Method::Proposed,
+            sampling: amble_sampling::SamplingConfig::default(),
+            lateral: LateralRange::Auto,
+            feasibility: amble_feasibility::FeasibilityConfig::default(),
+            cost: CostWeights::default(),
+            prediction: PredictionConfig::default(),
+            regulation: amble_regulation::RegulationConfig::default(),
+            momentum: amble_momentum::MomentumConfig::default(),
+            interaction: crate::proposed::InteractionConfig::default(),
+            surface_gamma: 0.5,
+            polish: true,
+        }
+    }
+}
+
+/// A configuration file could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// TOML syntax or a field is wrong (the message names line and field).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// toml's message, with line, column and field.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{path}: `{field}` = {value} is invalid: {reason}")]
+    Invalid {
+        /// The file (or `<default>`).
+        path: String,
+        /// Field path.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        reason: &'static str,
+    },
+}
+
+impl PlannerConfig {
+    /// The default configuration for a method.
+    #[must_use]
+    pub fn for_method(method: Method) -> Self {
+        Self { method, ..Self::default() }
+    }
+
+    /// Parses TOML text; `source` names it in errors.
+    ///
+    /// # Errors
+    /// [`ConfigError::Parse`] with line and field, or [`ConfigError::Invalid`].
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Self, ConfigError> {
+        let cfg: Self = toml::from_str(text)
+            .map_err(|e| ConfigError::Parse { path: source.to_string(), message: e.to_string() })?;
+        cfg.validate(source)?;
+        Ok(cfg)
+    }
+
+    /// Reads a TOML file.
+    ///
+    /// # Errors
+    /// See [`from_toml_str`](Self::from_toml_str), plus I/O.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks the planner-level values.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the field.
+    pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
+        let bad = |field, value, reason| {
+            Err(ConfigError::Invalid { path: source.to_string(), field, value, reason })
+        };
+        if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
+            return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");
+        }
+        for (field, value) in [
+            ("cost.jerk_long", self.cost.jerk_long),
+            ("cost.jerk_lat", self.cost.jerk_lat),
+            ("cost.velocity_offset", self.cost.velocity_offset),
+            ("cost.distance_to_reference", self.cost.distance_to_reference),
+            ("cost.prediction", self.cost.prediction),
+            ("prediction.sigma0", self.prediction.sigma0),
+            ("prediction.sigma_rate", self.prediction.sigma_rate),
+            ("prediction.radius", self.prediction.radius),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(field, value, "must be finite and >= 0");
+            }
+        }
+        if let LateralRange::Fixed { min, max } = self.lateral {
+            if !(min.is_finite() && max.is_finite() && min < max) {
+                return bad("lateral.min", min, "need finite min < max");
+            }
+        }
+        Ok(())
+    }
+
+    /// A stable 64-bit FNV-1a hash of the configuration's JSON form (hex),
+    /// written into `metrics.json` so runs can be matched to settings.
+    #[must_use]
+    pub fn hash(&self) -> String {
+        let json = serde_json::to_string(self).unwrap_or_default();
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in json.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}

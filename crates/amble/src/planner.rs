@@ -1,0 +1,524 @@
+//! The planning cycle (ALGORITHM.md §0): sample, (regulate), (refine),
+//! convert, check, cost, select, (polish); emergency stop when nothing is
+//! feasible.
+
+use std::time::Instant;
+
+use amble_device::{DeviceKind, DeviceModel};
+use amble_feasibility::{Checker, FeasibilityReport};
+use amble_path::CartesianState;
+use amble_sampling::{
+    BaselineInputs, CandidateBatch, CandidateSpec, FrenetStart, LateralMode, Longitudinal,
+    baseline_terminals,
+};
+use amble_world::{Task, World};
+
+use crate::config::{LateralRange, Method, PlannerConfig};
+use crate::cost::{PredictionField, baseline_terms};
+use crate::plan::{CandidateRecord, CostTerms, Plan, PlanStatus, StageTiming, TrajectoryPoint};
+
+/// The planner could not be built.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlannerError {
+    /// The configuration is invalid.
+    #[error("planner configuration: {0}")]
+    Config(#[from] crate::config::ConfigError),
+    /// The sampling settings are invalid.
+    #[error("sampling configuration: {0}")]
+    Sampling(#[from] amble_sampling::Error),
+    /// The feasibility settings or the device footprint are invalid.
+    #[error("feasibility: {0}")]
+    Feasibility(#[from] amble_feasibility::Error),
+    /// The regulation settings are invalid.
+    #[error("endpoint regulation: {0}")]
+    Regulation(#[from] amble_regulation::Error),
+    /// The momentum settings are invalid.
+    #[error("momentum optimisation: {0}")]
+    Momentum(#[from] amble_momentum::Error),
+    /// The device model is invalid.
+    #[error("device: {0}")]
+    Device(#[from] amble_device::Error),
+}
+
+/// A planning request was refused at the API boundary (the planner never
+/// fails on what it finds; that is [`PlanStatus::Emergency`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// A state field is NaN or infinite.
+    #[error("state field `{field}` is not finite ({value})")]
+    NonFiniteState {
+        /// Field name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The state cannot be expressed on the reference path.
+    #[error("state is off the reference path: {0}")]
+    OffPath(#[from] amble_path::Error),
+}
+
+/// The input of one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanningState {
+    /// Absolute time, s.
+    pub t: f64,
+    /// The measured Cartesian state.
+    pub cartesian: CartesianState,
+    /// The same state in the Frenet frame, if known exactly (the previous
+    /// plan's sample at `t` in closed loop: exact initial-state continuity).
+    /// `None`: projected from `cartesian`.
+    pub frenet: Option<TrajectoryPoint>,
+    /// Desired (nominal) speed, m/s.
+    pub desired_speed: f64,
+}
+
+/// A planner for one device: reusable buffers, so a cycle allocates
+/// nothing once warmed up (apart from the returned plan in [`plan`](Self::plan);
+/// [`plan_into`](Self::plan_into) reuses it too).
+pub struct Planner {
+    config: PlannerConfig,
+    device: DeviceModel,
+    checker: Checker,
+    batch: CandidateBatch,
+    scratch: CandidateBatch,
+    specs: Vec<CandidateSpec>,
+    report: FeasibilityReport,
+    scratch_report: FeasibilityReport,
+    prediction: PredictionField,
+    costs: Vec<CostTerms>,
+    r_ep: Vec<f64>,
+    momentum: crate::proposed::Proposed,
+}
+
+impl std::fmt::Debug for Planner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Planner")
+            .field("method", &self.config.method)
+            .field("device", &self.device.name)
+            .finish_non_exhaustive()
+    }
+}
+
+fn finite(fields: &[(&'static str, f64)]) -> Result<(), PlanError> {
+    for &(field, value) in fields {
+        if !value.is_finite() {
+            return Err(PlanError::NonFiniteState { field, value });
+        }
+    }
+    Ok(())
+}
+
+impl Planner {
+    /// Builds a planner; every setting is checked here, once.
+    ///
+    /// # Errors
+    /// [`PlannerError`] naming the invalid setting.
+    pub fn new(config: PlannerConfig, device: DeviceModel) -> Result<Self, PlannerError> {
+        config.validate("<config>")?;
+        config.sampling.validate()?;
+        device.validate()?;
+        let checker = Checker::new(config.feasibility, &device)?;
+        let momentum = crate::proposed::Proposed::new(&config, &device)?;
+        Ok(Self {
+            checker,
+            batch: CandidateBatch::default(),
+            scratch: CandidateBatch::default(),
+            specs: Vec::new(),
+            report: FeasibilityReport::default(),
+            scratch_report: FeasibilityReport::default(),
+            prediction: PredictionField::default(),
+            costs: Vec::new(),
+            r_ep: Vec::new(),
+            momentum,
+            config,
+            device,
+        })
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The device.
+    #[must_use]
+    pub fn device(&self) -> &DeviceModel {
+        &self.device
+    }
+
+    /// The Frenet + Cartesian point of a measured state (both lateral
+    /// forms), jerks 0.
+    ///
+    /// # Errors
+    /// Non-finite state, or a state the path's frame cannot express.
+    pub fn initial_point(
+        &self,
+        c: &CartesianState,
+        t: f64,
+        world: &World,
+    ) -> Result<TrajectoryPoint, amble_path::Error> {
+        let path = &world.reference;
+        let f = path.to_frenet(c, None)?;
+        let (d_p, d_pp) = match path.to_frenet_low_speed(c, Some(f.s)) {
+            Ok(l) => (l.d_p, l.d_pp),
+            Err(_) => (0.0, 0.0),
+        };
+        Ok(TrajectoryPoint {
+            t,
+            s: f.s,
+            s_d: f.s_d,
+            s_dd: f.s_dd,
+            s_ddd: 0.0,
+            d: f.d,
+            d_d: f.d_d,
+            d_dd: f.d_dd,
+            d_ddd: 0.0,
+            d_p,
+            d_pp,
+            x: c.x,
+            y: c.y,
+            theta: c.theta,
+            kappa: c.kappa,
+            v: c.v,
+            a: c.a,
+        })
+    }
+
+    /// Desired speed at a state: for a vehicle the peer's rule (remaining
+    /// distance to the goal over remaining time to the middle of the goal's
+    /// time window, within ±5 m/s of the current speed); for walkers and
+    /// robots the device's pace. Always within `[0, v_limit]`.
+    #[must_use]
+    pub fn desired_speed(&self, task: &Task, state: &TrajectoryPoint, t: f64) -> f64 {
+        let pace = self.device.desired_speed;
+        let v = match (self.device.kind, task.goal.time) {
+            (DeviceKind::Vehicle, Some(window)) => {
+                let remaining_t = window.mid() - t;
+                let remaining_s = task.goal.s_goal - state.s;
+                if remaining_t > 0.1 && remaining_s > 0.0 {
+                    (remaining_s / remaining_t).clamp(state.v - 5.0, state.v + 5.0)
+                } else {
+                    pace.min(state.v + 5.0)
+                }
+            }
+            _ => pace,
+        };
+        v.clamp(0.0, self.device.limits.v_max)
+    }
+
+    /// Footprint–obstacle distance at a state (m; ∞ without obstacles).
+    #[must_use]
+    pub fn clearance(&self, world: &World, p: &TrajectoryPoint, t: f64) -> f64 {
+        amble_feasibility::clearance(
+            world,
+            &self.device.footprint,
+            amble_world::Pose { x: p.x, y: p.y, theta: p.theta },
+            t,
+        )
+    }
+
+    /// One planning cycle; see [`plan_into`](Self::plan_into).
+    ///
+    /// # Errors
+    /// As [`plan_into`](Self::plan_into).
+    pub fn plan(
+        &mut self,
+        state: &PlanningState,
+        world: &World,
+        previous: Option<&Plan>,
+    ) -> Result<Plan, PlanError> {
+        let mut out = Plan::default();
+        self.plan_into(state, world, previous, &mut out)?;
+        Ok(out)
+    }
+
+    /// One planning cycle written into `out` (its buffers are reused).
+    ///
+    /// # Errors
+    /// [`PlanError::NonFiniteState`] for a NaN/inf input and
+    /// [`PlanError::OffPath`] when the state has no Frenet coordinates (on
+    /// the far side of a tight curve's centre). Everything the cycle finds
+    /// is an outcome in `out.status`, never an error.
+    pub fn plan_into(
+        &mut self,
+        state: &PlanningState,
+        world: &World,
+        previous: Option<&Plan>,
+        out: &mut Plan,
+    ) -> Result<(), PlanError> {
+        let t_start = Instant::now();
+        let c = &state.cartesian;
+        finite(&[
+            ("t", state.t),
+            ("x", c.x),
+            ("y", c.y),
+            ("theta", c.theta),
+            ("kappa", c.kappa),
+            ("v", c.v),
+            ("a", c.a),
+            ("desired_speed", state.desired_speed),
+        ])?;
+        let p0 = match state.frenet {
+            Some(p) => {
+                finite(&[
+                    ("s", p.s),
+                    ("s_d", p.s_d),
+                    ("s_dd", p.s_dd),
+                    ("d", p.d),
+                    ("d_d", p.d_d),
+                    ("d_dd", p.d_dd),
+                    ("d_p", p.d_p),
+                    ("d_pp", p.d_pp),
+                ])?;
+                p
+            }
+            None => self.initial_point(c, state.t, world)?,
+        };
+        let start = FrenetStart {
+            s: p0.s,
+            s_d: p0.s_d.max(0.0),
+            s_dd: p0.s_dd,
+            d: p0.d,
+            d_d: p0.d_d,
+            d_dd: p0.d_dd,
+            d_p: p0.d_p,
+            d_pp: p0.d_pp,
+        };
+        let cfg = &self.config;
+        let grid = cfg.sampling.grid();
+        let mode = cfg.sampling.lateral_mode(start.s_d);
+        let v_limit = world.speed_limit.map_or(self.device.limits.v_max, |l| l.min(self.device.limits.v_max));
+        let mut timing = StageTiming::default();
+
+        // 1–2. terminal set and polynomials
+        let t = Instant::now();
+        self.specs.clear();
+        self.r_ep.clear();
+        let mut dropped = 0;
+        if cfg.method.regulates() {
+            let tr = Instant::now();
+            dropped = self.momentum.regulate(
+                &start,
+                previous,
+                state,
+                world,
+                &self.device,
+                cfg,
+                v_limit,
+                &mut self.specs,
+                &mut self.r_ep,
+            );
+            timing.regulation_us = tr.elapsed().as_secs_f64() * 1e6;
+        } else {
+            let (d_min, d_max) = self.lateral_range(world, start.s);
+            let mut scfg = cfg.sampling;
+            scfg.d_min = d_min;
+            scfg.d_max = d_max;
+            let inputs = BaselineInputs {
+                speed: c.v.max(0.0),
+                s_d0: start.s_d,
+                d0: start.d,
+                v_limit,
+                a_max: self.device.limits.a_max,
+            };
+            if let Ok(terms) = baseline_terminals(&scfg, &inputs) {
+                self.specs.extend(terms.into_iter().map(CandidateSpec::from));
+            }
+            self.r_ep.resize(self.specs.len(), 0.0);
+        }
+        let filled = amble_sampling::fill(&mut self.batch, grid, &start, &self.specs, mode).is_ok();
+        if !filled {
+            self.batch.clear();
+        }
+        timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - timing.regulation_us;
+
+        // 3. momentum-aware refinement (every candidate, batched)
+        if cfg.method.refines() && !self.batch.is_empty() {
+            let t = Instant::now();
+            self.momentum.refine(&mut self.batch, &start, previous, state, world, &self.device, cfg);
+            timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
+        }
+        let objective = if cfg.method.refines() { self.momentum.objective() } else { None };
+
+        // conversion to Cartesian
+        let t = Instant::now();
+        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
+        timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
+
+        // 4. feasibility
+        let t = Instant::now();
+        self.checker.check(&self.batch, world, state.t, &mut self.report);
+        timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
+
+        // 5. cost and selection
+        let t = Instant::now();
+        self.prediction.build(world, state.t, grid.dt, grid.samples(), [c.x, c.y], &cfg.prediction);
+        let radius = self.device.bounding_radius();
+        self.costs.clear();
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..self.batch.len() {
+            let pred = self.prediction.cost(&self.batch, i, radius);
+            let mut terms = baseline_terms(&self.batch, i, state.desired_speed, &cfg.cost, pred);
+            match (cfg.method, objective) {
+                (Method::Proposed | Method::MomentumOnly, Some(j)) => {
+                    terms.momentum = j[i];
+                    terms.total = j[i] + terms.prediction;
+                }
+                (Method::RegulationOnly, _) => {
+                    terms.endpoint_regulation = cfg.regulation.lambda_ep * self.r_ep[i];
+                    terms.total += terms.endpoint_regulation;
+                }
+                _ => {}
+            }
+            self.costs.push(terms);
+            let feasible = self.report.per_candidate[i].is_empty();
+            if feasible && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
+                best = Some((i, terms.total));
+            }
+        }
+        timing.selection_us = t.elapsed().as_secs_f64() * 1e6;
+
+        // write the candidate records
+        out.candidates.clear();
+        for i in 0..self.batch.len() {
+            let m = &self.batch.meta[i];
+            let k_end = self.batch.row(i).start + m.valid_samples.saturating_sub(1);
+            out.candidates.push(CandidateRecord {
+                t_end: m.t_end,
+                s_end: m.s_end,
+                d_end: m.d_end,
+                s_end_refined: self.batch.s[k_end],
+                d_end_refined: self.batch.d[k_end],
+                s_d_end: m.s_d_end,
+                index: m.index,
+                failed: self.report.per_candidate[i],
+                cost: self.costs[i].total,
+                r_ep: self.r_ep.get(i).copied().unwrap_or(0.0),
+            });
+        }
+        out.reason_counts = self.report.counts;
+        out.feasible = self.report.feasible;
+        out.dropped = dropped;
+        out.low_speed = mode == LateralMode::LowSpeed;
+        out.t0 = state.t;
+        out.polish = None;
+        out.r_ep = None;
+
+        match best {
+            Some((i, _)) => {
+                out.status = PlanStatus::Ok;
+                out.selected = Some(i);
+                out.cost = self.costs[i];
+                if cfg.method.regulates() || cfg.method.refines() {
+                    out.r_ep = Some(self.r_ep.get(i).copied().unwrap_or(0.0));
+                }
+                write_row(&self.batch, i, state.t, &mut out.trajectory);
+                if cfg.method.refines() && cfg.polish {
+                    let t = Instant::now();
+                    out.polish = Some(self.momentum.polish(
+                        &mut self.batch,
+                        i,
+                        state,
+                        world,
+                        &self.device,
+                        cfg,
+                        v_limit,
+                        &mut self.scratch,
+                        &mut self.checker,
+                        &mut self.scratch_report,
+                        &mut out.trajectory,
+                    ));
+                    timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
+                }
+            }
+            None => {
+                out.status = PlanStatus::Emergency;
+                out.selected = None;
+                out.cost = CostTerms::default();
+                self.emergency(&start, mode, world, state.t, &mut out.trajectory);
+            }
+        }
+        timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
+        out.timing = timing;
+        Ok(())
+    }
+
+    /// The baseline's lateral sampling range at `s`.
+    fn lateral_range(&self, world: &World, s: f64) -> (f64, f64) {
+        let corridor = || {
+            let (r, l) = world.corridor.bounds(s);
+            let m = self.device.half_width() + self.config.feasibility.safety_margin;
+            let (lo, hi) = (r + m, l - m);
+            if lo < hi { (lo, hi) } else { (0.5 * (r + l) - 1e-3, 0.5 * (r + l) + 1e-3) }
+        };
+        match self.config.lateral {
+            LateralRange::Fixed { min, max } => (min, max),
+            LateralRange::Corridor => corridor(),
+            LateralRange::Auto => match self.device.kind {
+                DeviceKind::Vehicle => (self.config.sampling.d_min, self.config.sampling.d_max),
+                _ => corridor(),
+            },
+        }
+    }
+
+    /// A stopping manoeuvre within the device limits: velocity keeping to
+    /// `ṡ = 0` over `T = clamp(2ṡ0/a_max, t_min, H)` (peak deceleration
+    /// ≈ 0.75 a_max), lateral offset held; then standstill.
+    fn emergency(
+        &mut self,
+        start: &FrenetStart,
+        mode: LateralMode,
+        world: &World,
+        t0: f64,
+        out: &mut Vec<TrajectoryPoint>,
+    ) {
+        let cfg = &self.config.sampling;
+        let a = self.device.limits.brake_limit().max(1e-3);
+        let t_stop = (2.0 * start.s_d / a).clamp(cfg.t_min.min(cfg.horizon), cfg.horizon);
+        self.specs.clear();
+        self.specs.push(CandidateSpec {
+            t_end: t_stop,
+            longitudinal: Longitudinal::VelocityKeeping { s_d1: 0.0, s_dd1: 0.0 },
+            d_end: start.d,
+            index: [u16::MAX; 3],
+        });
+        let ok = amble_sampling::fill(&mut self.scratch, cfg.grid(), start, &self.specs, mode).is_ok();
+        if ok {
+            amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
+            write_row(&self.scratch, 0, t0, out);
+        } else {
+            out.clear();
+        }
+    }
+}
+
+/// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.
+pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec<TrajectoryPoint>) {
+    out.clear();
+    let r = batch.row(c);
+    for (k, i) in r.enumerate() {
+        out.push(TrajectoryPoint {
+            t: t0 + k as f64 * batch.dt,
+            s: batch.s[i],
+            s_d: batch.s_d[i],
+            s_dd: batch.s_dd[i],
+            s_ddd: batch.s_ddd[i],
+            d: batch.d[i],
+            d_d: batch.d_d[i],
+            d_dd: batch.d_dd[i],
+            d_ddd: batch.d_ddd[i],
+            d_p: batch.d_p[i],
+            d_pp: batch.d_pp[i],
+            x: batch.x[i],
+            y: batch.y[i],
+            theta: batch.theta[i],
+            kappa: batch.kappa[i],
+            v: batch.v[i],
+            a: batch.a[i],
+        });
+    }
+}
+
