@@ -22,7 +22,11 @@ impl AbsStats {
     /// Statistics of the absolute values (0 for an empty input).
     #[must_use]
     pub fn of(values: &[f64]) -> Self {
-        let mut a: Vec<f64> = values.iter().map(|v| v.abs()).filter(|v| v.is_finite()).collect();
+        let mut a: Vec<f64> = values
+            .iter()
+            .map(|v| v.abs())
+            .filter(|v| v.is_finite())
+            .collect();
         if a.is_empty() {
             return Self::default();
         }
@@ -167,7 +171,13 @@ impl InfeasibleRate {
     /// From counts in the order of `amble::feasibility::Reason::ALL`.
     #[must_use]
     pub fn from_counts(counts: &[u64; 8], total: u64) -> Self {
-        let r = |i: usize| if total > 0 { counts[i] as f64 / total as f64 } else { 0.0 };
+        let r = |i: usize| {
+            if total > 0 {
+                counts[i] as f64 / total as f64
+            } else {
+                0.0
+            }
+        };
         Self {
             velocity: r(0),
             acceleration: r(1),
@@ -271,7 +281,11 @@ pub fn second_difference_rms(v: &[f64]) -> f64 {
         return 0.0;
     }
     let n = v.len() - 2;
-    (v.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2)).sum::<f64>() / n as f64).sqrt()
+    (v.windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt()
 }
 
 #[cfg(test)]
@@ -282,7 +296,9 @@ mod tests {
     #[test]
     fn abs_stats_match_numpy() {
         // numpy: np.percentile(abs(x), [25, 50, 75, 95]) of 1..=10 with signs
-        let x: Vec<f64> = (1..=10).map(|i| if i % 2 == 0 { i as f64 } else { -(i as f64) }).collect();
+        let x: Vec<f64> = (1..=10)
+            .map(|i| if i % 2 == 0 { i as f64 } else { -(i as f64) })
+            .collect();
         let s = AbsStats::of(&x);
         assert_relative_eq!(s.median, 5.5);
         assert_relative_eq!(s.iqr, 7.75 - 3.25);

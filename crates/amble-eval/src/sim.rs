@@ -25,7 +25,10 @@ pub struct SimConfig {
 
 impl Default for SimConfig {
     fn default() -> Self {
-        Self { replan_every: 1, max_steps: None }
+        Self {
+            replan_every: 1,
+            max_steps: None,
+        }
     }
 }
 
@@ -135,7 +138,10 @@ pub fn run(
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResult> {
     if sim.replan_every == 0 {
-        return Err(Error::Setting { field: "replan_every", reason: "must be at least 1" });
+        return Err(Error::Setting {
+            field: "replan_every",
+            reason: "must be at least 1",
+        });
     }
     let world = &scenario.world;
     let task = &scenario.task;
@@ -144,7 +150,10 @@ pub fn run(
         .min(sim.max_steps.unwrap_or(usize::MAX));
     let mut state = planner
         .initial_point(&task.initial, task.t0, world)
-        .map_err(|source| Error::Initial { scenario: scenario.name.clone(), source })?;
+        .map_err(|source| Error::Initial {
+            scenario: scenario.name.clone(),
+            source,
+        })?;
     let mut executed: Vec<ExecutedStep> = Vec::with_capacity(total_steps + 1);
     let mut cycles: Vec<CycleRecord> = Vec::new();
     let mut plans = Vec::new();
@@ -156,7 +165,11 @@ pub fn run(
     for step in 0..=total_steps {
         let t = task.t0 + step as f64 * dt;
         let clearance = planner.clearance(world, &state, t);
-        executed.push(ExecutedStep { step, point: state, clearance });
+        executed.push(ExecutedStep {
+            step,
+            point: state,
+            clearance,
+        });
         if clearance <= 0.0 {
             stop = StopReason::Collision;
             break;
@@ -176,7 +189,11 @@ pub fn run(
                 desired_speed: planner.desired_speed(task, &state, t),
             };
             let started = Instant::now();
-            let previous = if since_plan == usize::MAX { None } else { Some(&current) };
+            let previous = if since_plan == usize::MAX {
+                None
+            } else {
+                Some(&current)
+            };
             let mut next = Plan::default();
             planner
                 .plan_into(&input, world, previous, &mut next)
@@ -197,11 +214,11 @@ pub fn run(
         }
         since_plan += 1;
         state = current.sample_at(t + dt).unwrap_or(state);
-        state.t = t + dt;
+        state.t = task.t0 + (step + 1) as f64 * dt;
         progress(step + 1, total_steps);
     }
     drop(prev);
-    let metrics = compute_metrics(scenario, planner, &executed, &cycles, &gaps, dt);
+    let metrics = compute_metrics(scenario, planner, &executed, &cycles, &gaps, dt, stop);
     Ok(RunResult {
         scenario: scenario.name.clone(),
         method: planner.config().method.name().to_string(),
@@ -265,9 +282,16 @@ fn cycle_record(
         stages: plan.timing,
         accel_jump,
         jerk_jump,
-        endpoints: plan.candidates.iter().map(|c| [c.s_end, c.d_end, c.t_end]).collect(),
+        endpoints: plan
+            .candidates
+            .iter()
+            .map(|c| [c.s_end, c.d_end, c.t_end])
+            .collect(),
         endpoints_refined: refined.then(|| {
-            plan.candidates.iter().map(|c| [c.s_end_refined, c.d_end_refined]).collect()
+            plan.candidates
+                .iter()
+                .map(|c| [c.s_end_refined, c.d_end_refined])
+                .collect()
         }),
         params: plan.candidates.iter().map(|c| c.index).collect(),
     }
@@ -299,7 +323,9 @@ fn consistency(plan: &Plan, prev: &Plan, world: &amble::world::World, acc: &mut 
     let mut flipped = false;
     let mut any_obstacle = false;
     for o in &world.obstacles {
-        let Some(st) = o.state_at(first.t) else { continue };
+        let Some(st) = o.state_at(first.t) else {
+            continue;
+        };
         let pr = world.reference.project(st.pose.x, st.pose.y, Some(first.s));
         let in_range = |p: &Plan| {
             p.trajectory.first().is_some_and(|a| a.s <= pr.s)
@@ -310,7 +336,10 @@ fn consistency(plan: &Plan, prev: &Plan, world: &amble::world::World, acc: &mut 
         }
         any_obstacle = true;
         let side = |p: &Plan| {
-            let i = p.trajectory.partition_point(|q| q.s < pr.s).min(p.trajectory.len() - 1);
+            let i = p
+                .trajectory
+                .partition_point(|q| q.s < pr.s)
+                .min(p.trajectory.len() - 1);
             (p.trajectory[i].d - pr.d).signum()
         };
         if side(plan) != side(prev) {
@@ -331,7 +360,11 @@ fn consistency(plan: &Plan, prev: &Plan, world: &amble::world::World, acc: &mut 
 }
 
 fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 }
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
 }
 
 fn compute_metrics(
@@ -341,6 +374,7 @@ fn compute_metrics(
     cycles: &[CycleRecord],
     gaps: &ConsistencyAcc,
     dt: f64,
+    stop: StopReason,
 ) -> Metrics {
     let jl: Vec<f64> = executed.iter().map(|e| e.point.s_ddd).collect();
     let jt: Vec<f64> = executed.iter().map(|e| e.point.d_ddd).collect();
@@ -377,23 +411,29 @@ fn compute_metrics(
         .filter(|c| c.wall_ms > 0.0)
         .map(|c| c.candidates as f64 / (c.wall_ms * 1e-3))
         .collect();
-    let last = executed.last();
-    let min_clearance = executed.iter().map(|e| e.clearance).fold(f64::INFINITY, f64::min);
+    let min_clearance = executed
+        .iter()
+        .map(|e| e.clearance)
+        .fold(f64::INFINITY, f64::min);
     Metrics {
         scenario: scenario.name.clone(),
         method: planner.config().method.name().to_string(),
         device: planner.device().name.clone(),
         config_hash: planner.config().hash(),
         outcome: Outcome {
-            goal_reached: last.is_some_and(|e| {
-                scenario.task.goal.is_reached(&e.point.cartesian(), e.point.s, e.point.t)
-            }),
+            goal_reached: stop == StopReason::Goal,
             collision: executed.iter().any(|e| e.clearance <= 0.0),
             steps: executed.len().saturating_sub(1) as u64,
             time_s: executed.len().saturating_sub(1) as f64 * dt,
-            emergency_cycles: cycles.iter().filter(|c| c.status == PlanStatus::Emergency).count()
-                as u64,
-            min_clearance: if min_clearance.is_finite() { min_clearance } else { 1e9 },
+            emergency_cycles: cycles
+                .iter()
+                .filter(|c| c.status == PlanStatus::Emergency)
+                .count() as u64,
+            min_clearance: if min_clearance.is_finite() {
+                min_clearance
+            } else {
+                1e9
+            },
             mean_speed: mean(&speeds),
         },
         jerk_long: AbsStats::of(&jl),
@@ -415,7 +455,11 @@ fn compute_metrics(
         endpoint_nn: EndpointNn::of(&nn),
         feasibility: Feasibility {
             candidates: total,
-            feasible_ratio: if total > 0 { feasible as f64 / total as f64 } else { 0.0 },
+            feasible_ratio: if total > 0 {
+                feasible as f64 / total as f64
+            } else {
+                0.0
+            },
             infeasible_rate: InfeasibleRate::from_counts(&counts, total),
         },
         timing: Timing {

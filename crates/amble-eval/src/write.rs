@@ -7,7 +7,8 @@ use crate::sim::RunResult;
 use crate::{Error, Result};
 
 /// Columns of `trajectory.csv`, in order.
-pub const TRAJECTORY_COLUMNS: &str = "step,t,x,y,theta,kappa,v,a,s,s_d,s_dd,s_ddd,d,d_d,d_dd,d_ddd,clearance";
+pub const TRAJECTORY_COLUMNS: &str =
+    "step,t,x,y,theta,kappa,v,a,s,s_d,s_dd,s_ddd,d,d_d,d_dd,d_ddd,clearance";
 
 impl RunResult {
     /// Writes the three result files into `dir` (created if missing).
@@ -29,7 +30,11 @@ impl RunResult {
         writeln!(out, "{TRAJECTORY_COLUMNS}").map_err(io(&p))?;
         for e in &self.executed {
             let q = &e.point;
-            let clearance = if e.clearance.is_finite() { e.clearance } else { 1e9 };
+            let clearance = if e.clearance.is_finite() {
+                e.clearance
+            } else {
+                1e9
+            };
             writeln!(
                 out,
                 "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",

@@ -466,10 +466,9 @@ pub struct GoalRegion {
 }
 
 impl GoalRegion {
-    /// Whether a state at time `t` and arc length `s` satisfies the goal.
-    /// Time is not required to be inside the window's start (arriving early
-    /// counts as reached, as the peer's evaluation does) but must not be
-    /// past its end.
+    /// Whether a state at time `t` and arc length `s` satisfies the goal:
+    /// every given condition holds at once, the time window included
+    /// (CommonRoad's definition: arriving early is not reaching the goal).
     #[must_use]
     pub fn is_reached(&self, state: &CartesianState, s: f64, t: f64) -> bool {
         let pos_ok = if self.shapes.is_empty() {
@@ -483,7 +482,7 @@ impl GoalRegion {
             let half = 0.5 * (i.end - i.start);
             amble_path::wrap_angle(state.theta - mid).abs() <= half
         });
-        let time_ok = self.time.is_none_or(|i| t <= i.end);
+        let time_ok = self.time.is_none_or(|i| i.contains(t));
         pos_ok && vel_ok && ori_ok && time_ok
     }
 }

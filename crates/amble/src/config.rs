@@ -20,8 +20,12 @@ pub enum Method {
 
 impl Method {
     /// All four methods.
-    pub const ALL: [Method; 4] =
-        [Method::Baseline, Method::Proposed, Method::RegulationOnly, Method::MomentumOnly];
+    pub const ALL: [Method; 4] = [
+        Method::Baseline,
+        Method::Proposed,
+        Method::RegulationOnly,
+        Method::MomentumOnly,
+    ];
 
     /// The name used in files and on the command line.
     #[must_use]
@@ -53,7 +57,9 @@ impl std::str::FromStr for Method {
         Method::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown method `{s}` (baseline, proposed, regulation_only, momentum_only)"))
+            .ok_or_else(|| {
+                format!("unknown method `{s}` (baseline, proposed, regulation_only, momentum_only)")
+            })
     }
 }
 
@@ -116,7 +122,11 @@ pub struct PredictionConfig {
 
 impl Default for PredictionConfig {
     fn default() -> Self {
-        Self { sigma0: 0.2, sigma_rate: 0.3, radius: 15.0 }
+        Self {
+            sigma0: 0.2,
+            sigma_rate: 0.3,
+            radius: 15.0,
+        }
     }
 }
 
@@ -204,7 +214,10 @@ impl PlannerConfig {
     /// The default configuration for a method.
     #[must_use]
     pub fn for_method(method: Method) -> Self {
-        Self { method, ..Self::default() }
+        Self {
+            method,
+            ..Self::default()
+        }
     }
 
     /// Parses TOML text; `source` names it in errors.
@@ -212,8 +225,10 @@ impl PlannerConfig {
     /// # Errors
     /// [`ConfigError::Parse`] with line and field, or [`ConfigError::Invalid`].
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self, ConfigError> {
-        let cfg: Self = toml::from_str(text)
-            .map_err(|e| ConfigError::Parse { path: source.to_string(), message: e.to_string() })?;
+        let cfg: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: source.to_string(),
+            message: e.to_string(),
+        })?;
         cfg.validate(source)?;
         Ok(cfg)
     }
@@ -223,8 +238,10 @@ impl PlannerConfig {
     /// # Errors
     /// See [`from_toml_str`](Self::from_toml_str), plus I/O.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -234,7 +251,12 @@ impl PlannerConfig {
     /// [`ConfigError::Invalid`] naming the field.
     pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
         let bad = |field, value, reason| {
-            Err(ConfigError::Invalid { path: source.to_string(), field, value, reason })
+            Err(ConfigError::Invalid {
+                path: source.to_string(),
+                field,
+                value,
+                reason,
+            })
         };
         if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
             return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");
@@ -243,7 +265,10 @@ impl PlannerConfig {
             ("cost.jerk_long", self.cost.jerk_long),
             ("cost.jerk_lat", self.cost.jerk_lat),
             ("cost.velocity_offset", self.cost.velocity_offset),
-            ("cost.distance_to_reference", self.cost.distance_to_reference),
+            (
+                "cost.distance_to_reference",
+                self.cost.distance_to_reference,
+            ),
             ("cost.prediction", self.cost.prediction),
             ("prediction.sigma0", self.prediction.sigma0),
             ("prediction.sigma_rate", self.prediction.sigma_rate),

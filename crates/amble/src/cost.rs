@@ -24,12 +24,24 @@ pub fn baseline_terms(
     let r = batch.row(c);
     let dt = batch.dt;
     let valid = batch.meta[c].valid_samples.min(batch.samples);
-    let jl: f64 = batch.s_ddd[r.start..r.start + valid].iter().map(|j| j * j).sum::<f64>() * dt;
-    let jd: f64 = batch.d_ddd[r.start..r.start + valid].iter().map(|j| j * j).sum::<f64>() * dt;
+    let jl: f64 = batch.s_ddd[r.start..r.start + valid]
+        .iter()
+        .map(|j| j * j)
+        .sum::<f64>()
+        * dt;
+    let jd: f64 = batch.d_ddd[r.start..r.start + valid]
+        .iter()
+        .map(|j| j * j)
+        .sum::<f64>()
+        * dt;
     let v = &batch.v[r.clone()];
     let n = v.len();
     let half = n / 2;
-    let tail: f64 = v[half..].iter().map(|x| (x - v_des) * (x - v_des)).sum::<f64>().sqrt();
+    let tail: f64 = v[half..]
+        .iter()
+        .map(|x| (x - v_des) * (x - v_des))
+        .sum::<f64>()
+        .sqrt();
     let vo = tail + (v[n - 1] - v_des).powi(2);
     let d = &batch.d[r];
     let dist = (d.iter().map(|x| x.abs()).sum::<f64>() + 5.0 * d[n - 1].abs()) / (n + 4) as f64;

@@ -47,13 +47,27 @@ impl TrajectoryPoint {
     /// The Cartesian part.
     #[must_use]
     pub fn cartesian(&self) -> CartesianState {
-        CartesianState { x: self.x, y: self.y, theta: self.theta, kappa: self.kappa, v: self.v, a: self.a }
+        CartesianState {
+            x: self.x,
+            y: self.y,
+            theta: self.theta,
+            kappa: self.kappa,
+            v: self.v,
+            a: self.a,
+        }
     }
 
     /// The Frenet (time-form) part.
     #[must_use]
     pub fn frenet(&self) -> FrenetState {
-        FrenetState { s: self.s, s_d: self.s_d, s_dd: self.s_dd, d: self.d, d_d: self.d_d, d_dd: self.d_dd }
+        FrenetState {
+            s: self.s,
+            s_d: self.s_d,
+            s_dd: self.s_dd,
+            d: self.d,
+            d_d: self.d_d,
+            d_dd: self.d_dd,
+        }
     }
 }
 

@@ -198,11 +198,21 @@ impl Planner {
             (DeviceKind::Vehicle, Some(window)) => {
                 let remaining_t = window.mid() - t;
                 let remaining_s = task.goal.s_goal - state.s;
-                if remaining_t > 0.1 && remaining_s > 0.0 {
-                    (remaining_s / remaining_t).clamp(state.v - 5.0, state.v + 5.0)
+                let v = if remaining_t > 0.1 && remaining_s > 0.0 {
+                    remaining_s / remaining_t
                 } else {
-                    pace.min(state.v + 5.0)
-                }
+                    pace
+                };
+                // arrive with a speed inside the goal's window (10 % inside
+                // its ends), within ±5 m/s of the current speed
+                let v = match task.goal.velocity {
+                    Some(w) => {
+                        let margin = 0.1 * (w.end - w.start);
+                        v.clamp(w.start + margin, (w.end - margin).max(w.start + margin))
+                    }
+                    None => v,
+                };
+                v.clamp(state.v - 5.0, state.v + 5.0)
             }
             _ => pace,
         };
@@ -215,7 +225,11 @@ impl Planner {
         amble_feasibility::clearance(
             world,
             &self.device.footprint,
-            amble_world::Pose { x: p.x, y: p.y, theta: p.theta },
+            amble_world::Pose {
+                x: p.x,
+                y: p.y,
+                theta: p.theta,
+            },
             t,
         )
     }
@@ -290,7 +304,9 @@ impl Planner {
         let cfg = &self.config;
         let grid = cfg.sampling.grid();
         let mode = cfg.sampling.lateral_mode(start.s_d);
-        let v_limit = world.speed_limit.map_or(self.device.limits.v_max, |l| l.min(self.device.limits.v_max));
+        let v_limit = world.speed_limit.map_or(self.device.limits.v_max, |l| {
+            l.min(self.device.limits.v_max)
+        });
         let mut timing = StageTiming::default();
 
         // 1–2. terminal set and polynomials
@@ -325,7 +341,8 @@ impl Planner {
                 a_max: self.device.limits.a_max,
             };
             if let Ok(terms) = baseline_terminals(&scfg, &inputs) {
-                self.specs.extend(terms.into_iter().map(CandidateSpec::from));
+                self.specs
+                    .extend(terms.into_iter().map(CandidateSpec::from));
             }
             self.r_ep.resize(self.specs.len(), 0.0);
         }
@@ -338,10 +355,22 @@ impl Planner {
         // 3. momentum-aware refinement (every candidate, batched)
         if cfg.method.refines() && !self.batch.is_empty() {
             let t = Instant::now();
-            self.momentum.refine(&mut self.batch, &start, previous, state, world, &self.device, cfg);
+            self.momentum.refine(
+                &mut self.batch,
+                &start,
+                previous,
+                state,
+                world,
+                &self.device,
+                cfg,
+            );
             timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
         }
-        let objective = if cfg.method.refines() { self.momentum.objective() } else { None };
+        let objective = if cfg.method.refines() {
+            self.momentum.objective()
+        } else {
+            None
+        };
 
         // conversion to Cartesian
         let t = Instant::now();
@@ -350,12 +379,20 @@ impl Planner {
 
         // 4. feasibility
         let t = Instant::now();
-        self.checker.check(&self.batch, world, state.t, &mut self.report);
+        self.checker
+            .check(&self.batch, world, state.t, &mut self.report);
         timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
 
         // 5. cost and selection
         let t = Instant::now();
-        self.prediction.build(world, state.t, grid.dt, grid.samples(), [c.x, c.y], &cfg.prediction);
+        self.prediction.build(
+            world,
+            state.t,
+            grid.dt,
+            grid.samples(),
+            [c.x, c.y],
+            &cfg.prediction,
+        );
         let radius = self.device.bounding_radius();
         self.costs.clear();
         let mut best: Option<(usize, f64)> = None;
@@ -452,7 +489,11 @@ impl Planner {
             let (r, l) = world.corridor.bounds(s);
             let m = self.device.half_width() + self.config.feasibility.safety_margin;
             let (lo, hi) = (r + m, l - m);
-            if lo < hi { (lo, hi) } else { (0.5 * (r + l) - 1e-3, 0.5 * (r + l) + 1e-3) }
+            if lo < hi {
+                (lo, hi)
+            } else {
+                (0.5 * (r + l) - 1e-3, 0.5 * (r + l) + 1e-3)
+            }
         };
         match self.config.lateral {
             LateralRange::Fixed { min, max } => (min, max),
@@ -481,11 +522,15 @@ impl Planner {
         self.specs.clear();
         self.specs.push(CandidateSpec {
             t_end: t_stop,
-            longitudinal: Longitudinal::VelocityKeeping { s_d1: 0.0, s_dd1: 0.0 },
+            longitudinal: Longitudinal::VelocityKeeping {
+                s_d1: 0.0,
+                s_dd1: 0.0,
+            },
             d_end: start.d,
             index: [u16::MAX; 3],
         });
-        let ok = amble_sampling::fill(&mut self.scratch, cfg.grid(), start, &self.specs, mode).is_ok();
+        let ok =
+            amble_sampling::fill(&mut self.scratch, cfg.grid(), start, &self.specs, mode).is_ok();
         if ok {
             amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
             write_row(&self.scratch, 0, t0, out);
@@ -521,4 +566,3 @@ pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec
         });
     }
 }
-

@@ -36,7 +36,13 @@ pub struct InteractionConfig {
 
 impl Default for InteractionConfig {
     fn default() -> Self {
-        Self { alpha_max: 0.5, r0: 0.8, sigma_r: 0.25, closing_gain: 0.5, radius: 8.0 }
+        Self {
+            alpha_max: 0.5,
+            r0: 0.8,
+            sigma_r: 0.25,
+            closing_gain: 0.5,
+            radius: 8.0,
+        }
     }
 }
 
@@ -73,11 +79,17 @@ impl Environment for WorldEnv<'_> {
     fn d_bounds(&self, s: f64) -> (f64, f64) {
         let (r, l) = self.world.corridor.bounds(s);
         let (lo, hi) = (r + self.clearance, l - self.clearance);
-        if lo <= hi { (lo, hi) } else { (0.5 * (r + l), 0.5 * (r + l)) }
+        if lo <= hi {
+            (lo, hi)
+        } else {
+            (0.5 * (r + l), 0.5 * (r + l))
+        }
     }
 
     fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
-        let Some(list) = self.obstacles.get(k) else { return [0.0, 0.0] };
+        let Some(list) = self.obstacles.get(k) else {
+            return [0.0, 0.0];
+        };
         let c = &self.interaction;
         let mut f = [0.0, 0.0];
         for o in list {
@@ -87,7 +99,8 @@ impl Environment for WorldEnv<'_> {
             let gap = dist - o.radius - self.device_radius;
             let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
             let ramp = 1.0 / (1.0 + ((gap - c.r0) / c.sigma_r).exp());
-            let a = (c.alpha_max * ramp * (1.0 + c.closing_gain * closing.max(0.0))).min(c.alpha_max);
+            let a =
+                (c.alpha_max * ramp * (1.0 + c.closing_gain * closing.max(0.0))).min(c.alpha_max);
             f[0] += a * n[0];
             f[1] += a * n[1];
         }
@@ -144,7 +157,10 @@ impl Proposed {
 
     /// Endpoint regulation into `specs` and `r_ep`; returns the number of
     /// lattice points dropped for an impossible speed.
-    #[expect(clippy::too_many_arguments, reason = "one cycle's inputs, passed through")]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one cycle's inputs, passed through"
+    )]
     pub(crate) fn regulate(
         &mut self,
         start: &FrenetStart,
@@ -159,9 +175,12 @@ impl Proposed {
     ) -> usize {
         self.eta_ref.clear();
         let margin = cfg.feasibility.safety_margin;
-        let Ok(limits) =
-            amble_regulation::Limits::new(v_limit, device.limits.a_max, device.half_width(), margin)
-        else {
+        let Ok(limits) = amble_regulation::Limits::new(
+            v_limit,
+            device.limits.a_max,
+            device.half_width(),
+            margin,
+        ) else {
             return 0;
         };
         let v_des = (state.desired_speed * (1.0 - cfg.surface_gamma * world.surface.beta(start.s)))
@@ -202,7 +221,14 @@ impl Proposed {
         cluster.counts.impossible_speed
     }
 
-    fn build_environment(&mut self, state: &PlanningState, world: &World, cfg: &PlannerConfig, samples: usize, s0: f64) {
+    fn build_environment(
+        &mut self,
+        state: &PlanningState,
+        world: &World,
+        cfg: &PlannerConfig,
+        samples: usize,
+        s0: f64,
+    ) {
         let ic = cfg.interaction;
         self.obstacles.resize_with(samples, Vec::new);
         self.sigma2.clear();
@@ -221,22 +247,37 @@ impl Proposed {
                 let pr = world.reference.project(st.pose.x, st.pose.y, Some(s0));
                 let th = world.reference.eval(pr.s).theta;
                 let (sn, cs) = th.sin_cos();
-                let v = [st.velocity[0] * cs + st.velocity[1] * sn, -st.velocity[0] * sn + st.velocity[1] * cs];
+                let v = [
+                    st.velocity[0] * cs + st.velocity[1] * sn,
+                    -st.velocity[0] * sn + st.velocity[1] * cs,
+                ];
                 if !o.is_static() {
                     agents_near = true;
                 }
-                list.push(FrenetObstacle { s: pr.s, d: pr.d, v, radius: o.bounding_radius() });
+                list.push(FrenetObstacle {
+                    s: pr.s,
+                    d: pr.d,
+                    v,
+                    radius: o.bounding_radius(),
+                });
             }
         }
         let p = &cfg.prediction;
         for k in 0..samples {
-            let sigma = if agents_near { p.sigma0 + p.sigma_rate * k as f64 * dt } else { 0.0 };
+            let sigma = if agents_near {
+                p.sigma0 + p.sigma_rate * k as f64 * dt
+            } else {
+                0.0
+            };
             self.sigma2.push(sigma * sigma);
         }
     }
 
     /// Batched refinement of every candidate in place.
-    #[expect(clippy::too_many_arguments, reason = "one cycle's inputs, passed through")]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one cycle's inputs, passed through"
+    )]
     pub(crate) fn refine(
         &mut self,
         batch: &mut CandidateBatch,
@@ -266,7 +307,9 @@ impl Proposed {
                 None => [xi0.s_d, xi0.d_d],
             })
             .collect();
-        let Ok(shared) = SharedInputs::new(xi0, v_bar, device.total_mass()) else { return };
+        let Ok(shared) = SharedInputs::new(xi0, v_bar, device.total_mass()) else {
+            return;
+        };
         self.build_environment(state, world, cfg, samples, start.s);
         self.v_nom = state.desired_speed;
         self.targets.clear();
@@ -285,10 +328,14 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
         };
-        if let Ok(stats) = self.refiner.refine_batch(batch, &self.targets, &shared, &env) {
+        if let Ok(stats) = self
+            .refiner
+            .refine_batch(batch, &self.targets, &shared, &env)
+        {
             let m = device.total_mass();
             self.objective.clear();
-            self.objective.extend(stats.terms.iter().map(|t| t.total / m));
+            self.objective
+                .extend(stats.terms.iter().map(|t| t.total / m));
             self.refined_ok = true;
         }
         self.shared = Some(shared);
@@ -297,7 +344,10 @@ impl Proposed {
     /// Polishes candidate `c` with the inequality constraints; if the QP
     /// solves and the polished trajectory passes every check, it replaces
     /// `out`; otherwise `out` keeps the refined candidate.
-    #[expect(clippy::too_many_arguments, reason = "one cycle's inputs, passed through")]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one cycle's inputs, passed through"
+    )]
     pub(crate) fn polish(
         &mut self,
         batch: &mut CandidateBatch,
@@ -313,7 +363,11 @@ impl Proposed {
         out: &mut Vec<TrajectoryPoint>,
     ) -> PolishRecord {
         let Some(shared) = self.shared.as_ref() else {
-            return PolishRecord { status: "NotRefined".into(), iterations: 0, applied: false };
+            return PolishRecord {
+                status: "NotRefined".into(),
+                iterations: 0,
+                applied: false,
+            };
         };
         let limits = PolishLimits {
             v_max: v_limit,
@@ -332,9 +386,15 @@ impl Proposed {
             interaction: cfg.interaction,
         };
         let Some(target) = self.targets.get(c).copied() else {
-            return PolishRecord { status: "NoTarget".into(), iterations: 0, applied: false };
+            return PolishRecord {
+                status: "NoTarget".into(),
+                iterations: 0,
+                applied: false,
+            };
         };
-        let result = self.refiner.polish(batch, c, &target, shared, &env, &limits);
+        let result = self
+            .refiner
+            .polish(batch, c, &target, shared, &env, &limits);
         let (status, iterations) = match &result {
             Ok(r) => (r.status, r.iterations),
             Err(_) => (SolverStatus::Unsolved, 0),
@@ -349,7 +409,11 @@ impl Proposed {
                 applied = true;
             }
         }
-        PolishRecord { status: format!("{status:?}"), iterations, applied }
+        PolishRecord {
+            status: format!("{status:?}"),
+            iterations,
+            applied,
+        }
     }
 }
 
@@ -370,7 +434,16 @@ fn previous_plan<'a>(
     }
     let dt = p.trajectory[1].t - p.trajectory[0].t;
     let [s, s_d, s_dd, d, d_d, d_dd] = buf;
-    Some(PreviousPlan { dt, elapsed: t0 - p.t0, s, s_d, s_dd, d, d_d, d_dd })
+    Some(PreviousPlan {
+        dt,
+        elapsed: t0 - p.t0,
+        s,
+        s_d,
+        s_dd,
+        d,
+        d_d,
+        d_dd,
+    })
 }
 
 /// Copies row `c` of `from` into `to` as its only candidate.
@@ -383,9 +456,23 @@ fn copy_row(from: &CandidateBatch, c: usize, to: &mut CandidateBatch) {
     to.converted[0] = from.converted[c];
     let r = from.row(c);
     let src = [
-        &from.s, &from.s_d, &from.s_dd, &from.s_ddd, &from.d, &from.d_d, &from.d_dd, &from.d_ddd,
-        &from.d_p, &from.d_pp, &from.x, &from.y, &from.theta, &from.kappa, &from.kappa_dot,
-        &from.v, &from.a,
+        &from.s,
+        &from.s_d,
+        &from.s_dd,
+        &from.s_ddd,
+        &from.d,
+        &from.d_d,
+        &from.d_dd,
+        &from.d_ddd,
+        &from.d_p,
+        &from.d_pp,
+        &from.x,
+        &from.y,
+        &from.theta,
+        &from.kappa,
+        &from.kappa_dot,
+        &from.v,
+        &from.a,
     ];
     for (dst, s) in to.per_sample_mut().into_iter().zip(src) {
         dst.copy_from_slice(&s[r.clone()]);
