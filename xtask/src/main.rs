@@ -68,9 +68,21 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { quick, out } => demo(quick, &out),
         Command::Inspect { scenario, json } => inspect::run(&scenario, json),
-        Command::Simulate { scenario, method, device, config, replan, out } => {
-            simulate(&scenario, method, device.as_deref(), config.as_deref(), replan, out)
-        }
+        Command::Simulate {
+            scenario,
+            method,
+            device,
+            config,
+            replan,
+            out,
+        } => simulate(
+            &scenario,
+            method,
+            device.as_deref(),
+            config.as_deref(),
+            replan,
+            out,
+        ),
         Command::Ci => ci(),
     };
     match result {
@@ -84,7 +96,9 @@ fn main() -> ExitCode {
 
 /// The workspace root (xtask lives one level below it).
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
 fn default_device(scenario: &Scenario) -> DeviceModel {
@@ -104,9 +118,11 @@ fn load_device(path: Option<&Path>, scenario: &Scenario) -> Result<DeviceModel> 
 fn progress_bar(len: usize, label: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{prefix:>28} [{bar:30}] {pos}/{len} steps {elapsed}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{prefix:>28} [{bar:30}] {pos}/{len} steps {elapsed}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
     );
     bar.set_prefix(label.to_string());
     bar
@@ -120,7 +136,10 @@ fn run_one(
     out: &Path,
 ) -> Result<amble_eval::RunResult> {
     let mut planner = Planner::new(config, device)?;
-    let sim = amble_eval::SimConfig { replan_every: replan, ..amble_eval::SimConfig::default() };
+    let sim = amble_eval::SimConfig {
+        replan_every: replan,
+        ..amble_eval::SimConfig::default()
+    };
     let label = format!("{} {}", scenario.name, planner.config().method.name());
     let bar = progress_bar(0, &label);
     let started = std::time::Instant::now();
@@ -151,7 +170,10 @@ fn simulate(
     };
     cfg.method = method;
     let out = out.unwrap_or_else(|| {
-        root().join("target/simulate").join(&scenario.name).join(method.name())
+        root()
+            .join("target/simulate")
+            .join(&scenario.name)
+            .join(method.name())
     });
     let r = run_one(&scenario, device, cfg, replan, &out)?;
     let m = &r.metrics;
@@ -185,7 +207,11 @@ fn demo(quick: bool, out: &Path) -> Result<()> {
     if files.is_empty() {
         bail!("no walkway scenarios in {}", dir.display());
     }
-    let out = if out.is_absolute() { out.to_path_buf() } else { root().join(out) };
+    let out = if out.is_absolute() {
+        out.to_path_buf()
+    } else {
+        root().join(out)
+    };
     println!(
         "{:<24} {:<9} {:>5} {:>9} {:>11} {:>11} {:>9} {:>9}",
         "scenario", "method", "goal", "collision", "jerk_long", "jerk_jump", "feasible", "cycle_ms"
