@@ -266,8 +266,13 @@ pub struct Metrics {
     pub boundary_jump: BoundaryJump,
     /// Plan-to-plan consistency.
     pub plan_consistency: PlanConsistency,
-    /// Endpoint nearest-neighbour distances.
+    /// Endpoint nearest-neighbour distances of the sampled endpoints (each
+    /// candidate's `(s, d)` at its own terminal time, pooled over cycles).
     pub endpoint_nn: EndpointNn,
+    /// The same for the refined endpoints (momentum-refined methods only;
+    /// an added key, absent for the baseline).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub endpoint_nn_refined: Option<EndpointNn>,
     /// Feasibility.
     pub feasibility: Feasibility,
     /// Timing.

@@ -263,7 +263,7 @@ fn cycle_record(
     let refined = plan
         .candidates
         .iter()
-        .any(|c| c.s_end_refined != c.s_end || c.d_end_refined != c.d_end);
+        .any(|c| (c.s_end_refined - c.s_end).abs() > 1e-6 || (c.d_end_refined - c.d_end).abs() > 1e-6);
     CycleRecord {
         step,
         t,
@@ -340,7 +340,7 @@ fn consistency(plan: &Plan, prev: &Plan, world: &amble::world::World, acc: &mut 
                 .trajectory
                 .partition_point(|q| q.s < pr.s)
                 .min(p.trajectory.len() - 1);
-            (p.trajectory[i].d - pr.d).signum()
+            p.trajectory[i].d > pr.d
         };
         if side(plan) != side(prev) {
             flipped = true;
@@ -391,9 +391,13 @@ fn compute_metrics(
     let accel_jumps: Vec<f64> = cycles.iter().filter_map(|c| c.accel_jump).collect();
     let jerk_jumps: Vec<f64> = cycles.iter().filter_map(|c| c.jerk_jump).collect();
     let mut nn = Vec::new();
+    let mut nn_refined = Vec::new();
     for c in cycles {
         let pts: Vec<[f64; 2]> = c.endpoints.iter().map(|e| [e[0], e[1]]).collect();
         nn.extend(nearest_neighbour_distances(&pts));
+        if let Some(r) = &c.endpoints_refined {
+            nn_refined.extend(nearest_neighbour_distances(r));
+        }
     }
     let total: u64 = cycles.iter().map(|c| c.candidates as u64).sum();
     let feasible: u64 = cycles.iter().map(|c| c.feasible as u64).sum();
@@ -453,6 +457,7 @@ fn compute_metrics(
             side_flips: gaps.side_flips,
         },
         endpoint_nn: EndpointNn::of(&nn),
+        endpoint_nn_refined: (!nn_refined.is_empty()).then(|| EndpointNn::of(&nn_refined)),
         feasibility: Feasibility {
             candidates: total,
             feasible_ratio: if total > 0 {

@@ -278,10 +278,10 @@ impl PlannerConfig {
                 return bad(field, value, "must be finite and >= 0");
             }
         }
-        if let LateralRange::Fixed { min, max } = self.lateral {
-            if !(min.is_finite() && max.is_finite() && min < max) {
-                return bad("lateral.min", min, "need finite min < max");
-            }
+        if let LateralRange::Fixed { min, max } = self.lateral
+            && !(min.is_finite() && max.is_finite() && min < max)
+        {
+            return bad("lateral.min", min, "need finite min < max");
         }
         Ok(())
     }

@@ -8,9 +8,9 @@ use crate::config::{CostWeights, PredictionConfig};
 use crate::plan::CostTerms;
 
 /// The peer's cost terms of candidate `c` (Frenetix `CostFunctions`):
-/// $$ J_B = w_{jl}\!\int_0^T \dddot s^2 dt + w_{jd}\!\int_0^T \dddot d^2 dt
-///   + w_v\big(\lVert v_{N/2..N} - v_{des}\rVert_2 + (v_N - v_{des})^2\big)
-///   + w_d\,\frac{\sum_k |d_k| + 5|d_N|}{N + 5} + w_p\,P_c. $$
+/// $$ J_B = w_{jl}\!\int_0^T \dddot s^2 dt + w_{jd}\!\int_0^T \dddot d^2 dt +
+///   w_v\big(\lVert v_{N/2..N} - v_{des}\rVert_2 + (v_N - v_{des})^2\big) +
+///   w_d\,\frac{\sum_k |d_k| + 5|d_N|}{N + 5} + w_p\,P_c. $$
 /// The jerk integrals run over the un-padded part `[0, T]` (the padding has
 /// zero jerk), as the rectangle rule on the grid.
 #[must_use]
