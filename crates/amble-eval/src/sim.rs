@@ -72,6 +72,8 @@ pub struct CycleRecord {
     pub candidates: usize,
     /// Feasible candidates.
     pub feasible: usize,
+    /// Candidates failing no check but collision (the peer's "feasible").
+    pub kinematic_feasible: usize,
     /// Candidates failing each reason (METRICS.md names).
     pub infeasible: std::collections::BTreeMap<&'static str, usize>,
     /// Lattice points dropped for an impossible speed (regulation).
@@ -272,6 +274,7 @@ fn cycle_record(
         low_speed: plan.low_speed,
         candidates: plan.candidates.len(),
         feasible: plan.feasible,
+        kinematic_feasible: plan.kinematic_feasible,
         infeasible,
         dropped: plan.dropped,
         selected: plan.selected,

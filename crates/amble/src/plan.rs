@@ -178,6 +178,9 @@ pub struct Plan {
     pub reason_counts: [usize; 8],
     /// Feasible candidates.
     pub feasible: usize,
+    /// Candidates failing no check other than collision (the peer's
+    /// "feasible", which counts collision separately).
+    pub kinematic_feasible: usize,
     /// Lattice points dropped by regulation for an impossible speed.
     pub dropped: usize,
     /// R_ep of the selected candidate.
@@ -201,6 +204,7 @@ impl Default for Plan {
             cost: CostTerms::default(),
             reason_counts: [0; 8],
             feasible: 0,
+            kinematic_feasible: 0,
             dropped: 0,
             r_ep: None,
             polish: None,

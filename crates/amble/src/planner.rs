@@ -438,6 +438,16 @@ impl Planner {
         }
         out.reason_counts = self.report.counts;
         out.feasible = self.report.feasible;
+        out.kinematic_feasible = self
+            .report
+            .per_candidate
+            .iter()
+            .filter(|r| {
+                let mut kinematic = **r;
+                kinematic.remove(amble_feasibility::Reason::Collision);
+                kinematic.is_empty()
+            })
+            .count();
         out.dropped = dropped;
         out.low_speed = mode == LateralMode::LowSpeed;
         out.t0 = state.t;
