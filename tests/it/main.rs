@@ -1,1 +1,9 @@
-//! One integration-test binary for the workspace (see ARCHITECTURE.md).
+//! One integration-test binary for the workspace (see ARCHITECTURE.md):
+//! architecture edges, scenario loading, closed-loop runs and the golden
+//! `metrics.json` of a short baseline run.
+
+mod architecture;
+mod closed_loop;
+mod common;
+mod golden;
+mod inspect;

@@ -326,4 +326,24 @@ mod tests {
         assert_relative_eq!(second_difference_rms(&[1.0, 2.0, 3.0, 4.0]), 0.0);
         assert_relative_eq!(second_difference_rms(&[0.0, 1.0, 0.0]), 2.0);
     }
+
+    #[test]
+    fn infeasible_rate_from_counts_follows_reason_order() {
+        let counts = [1, 2, 3, 4, 5, 6, 7, 8];
+        let r = InfeasibleRate::from_counts(&counts, 16);
+        let json = serde_json::to_value(r).unwrap();
+        // each rate lands under the METRICS.md key of its reason
+        for (i, reason) in amble::feasibility::Reason::ALL.iter().enumerate() {
+            let rate = json[reason.name()].as_f64().unwrap();
+            assert_relative_eq!(rate, counts[i] as f64 / 16.0);
+        }
+        assert_eq!(json.as_object().unwrap().len(), 8);
+        assert_relative_eq!(r.velocity, 1.0 / 16.0);
+        assert_relative_eq!(r.collision, 0.5);
+        // no candidates: every rate 0, not NaN
+        assert_eq!(
+            InfeasibleRate::from_counts(&counts, 0),
+            InfeasibleRate::default()
+        );
+    }
 }

@@ -262,10 +262,9 @@ fn cycle_record(
         }
         consistency(plan, prev, world, acc);
     }
-    let refined = plan
-        .candidates
-        .iter()
-        .any(|c| (c.s_end_refined - c.s_end).abs() > 1e-6 || (c.d_end_refined - c.d_end).abs() > 1e-6);
+    let refined = plan.candidates.iter().any(|c| {
+        (c.s_end_refined - c.s_end).abs() > 1e-6 || (c.d_end_refined - c.d_end).abs() > 1e-6
+    });
     CycleRecord {
         step,
         t,

@@ -71,9 +71,10 @@ pub struct CostWeights {
     pub jerk_long: f64,
     /// Squared lateral jerk integral `∫ d⃛² dt`.
     pub jerk_lat: f64,
-    /// `‖v_{N/2..N} − v_des‖₂ + (v_N − v_des)²`.
+    /// `‖v_tail − v_des‖₂ + (v_N − v_des)²`, `v_tail` the last ⌊(N+1)/2⌋
+    /// samples (Eigen's `tail(n/2)` in the peer).
     pub velocity_offset: f64,
-    /// `(Σ|d_k| + 5|d_N|)/(N + 1 + 4)` (d from the corridor centre for walkers).
+    /// `(Σ|d_k| + 5|d_N|)/(N + 1 + 4)`, d measured from the reference path.
     pub distance_to_reference: f64,
     /// Collision-probability proxy against predicted obstacles.
     pub prediction: f64,

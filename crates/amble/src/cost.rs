@@ -9,7 +9,7 @@ use crate::plan::CostTerms;
 
 /// The peer's cost terms of candidate `c` (Frenetix `CostFunctions`):
 /// $$ J_B = w_{jl}\!\int_0^T \dddot s^2 dt + w_{jd}\!\int_0^T \dddot d^2 dt +
-///   w_v\big(\lVert v_{N/2..N} - v_{des}\rVert_2 + (v_N - v_{des})^2\big) +
+///   w_v\big(\lVert v_{tail} - v_{des}\rVert_2 + (v_N - v_{des})^2\big) +
 ///   w_d\,\frac{\sum_k |d_k| + 5|d_N|}{N + 5} + w_p\,P_c. $$
 /// The jerk integrals run over the un-padded part `[0, T]` (the padding has
 /// zero jerk), as the rectangle rule on the grid.
@@ -36,8 +36,7 @@ pub fn baseline_terms(
         * dt;
     let v = &batch.v[r.clone()];
     let n = v.len();
-    let half = n / 2;
-    let tail: f64 = v[half..]
+    let tail: f64 = v[n - n / 2..]
         .iter()
         .map(|x| (x - v_des) * (x - v_des))
         .sum::<f64>()
@@ -121,5 +120,156 @@ impl PredictionField {
             }
         }
         sum * batch.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_path::ReferencePath;
+    use amble_sampling::CandidateMeta;
+    use amble_world::{
+        Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile, TimedPose,
+    };
+    use approx::assert_relative_eq;
+
+    /// One candidate of 5 samples at dt = 0.1 s, T at the 4th sample (the
+    /// 5th is padding), filled by hand.
+    fn one_candidate() -> CandidateBatch {
+        let mut b = CandidateBatch {
+            dt: 0.1,
+            ..CandidateBatch::default()
+        };
+        b.resize(1, 5);
+        b.meta.push(CandidateMeta {
+            t_end: 0.3,
+            s_end: 0.0,
+            s_d_end: 1.0,
+            s_dd_end: 0.0,
+            d_end: 0.5,
+            valid_samples: 4,
+            index: [0; 3],
+        });
+        b.s_ddd.copy_from_slice(&[1.0, 2.0, 3.0, 4.0, 100.0]);
+        b.d_ddd.copy_from_slice(&[0.5, -0.5, 1.0, 0.0, 7.0]);
+        b.v.copy_from_slice(&[0.5, 0.8, 1.0, 1.2, 1.5]);
+        b.d.copy_from_slice(&[0.1, -0.2, 0.3, -0.4, 0.5]);
+        b
+    }
+
+    #[test]
+    fn baseline_terms_equal_hand_computed_values() {
+        let b = one_candidate();
+        let w = CostWeights::default();
+        let t = baseline_terms(&b, 0, 1.0, &w, 0.7);
+        // ∫ s⃛² dt over the 4 un-padded samples: (1 + 4 + 9 + 16)·0.1
+        assert_relative_eq!(t.jerk_long, 0.2 * 3.0, epsilon = 1e-12);
+        // (0.25 + 0.25 + 1 + 0)·0.1
+        assert_relative_eq!(t.jerk_lat, 0.2 * 0.15, epsilon = 1e-12);
+        // ‖v[2..5] − 1‖₂ + (v_N − 1)² = √(0 + 0.04 + 0.25) + 0.25
+        assert_relative_eq!(t.velocity_offset, 0.29f64.sqrt() + 0.25, epsilon = 1e-12);
+        // (Σ|d| + 5|d_N|)/(N + 5) with N = 4 steps: (1.5 + 2.5)/9
+        assert_relative_eq!(t.distance_to_reference, 5.0 * 4.0 / 9.0, epsilon = 1e-12);
+        assert_relative_eq!(t.prediction, 0.2 * 0.7, epsilon = 1e-12);
+        assert_relative_eq!(
+            t.total,
+            0.6 + 0.03 + 0.29f64.sqrt() + 0.25 + 20.0 / 9.0 + 0.14,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(t.momentum, 0.0);
+        assert_relative_eq!(t.endpoint_regulation, 0.0);
+    }
+
+    #[test]
+    fn baseline_terms_scale_with_their_weights() {
+        let b = one_candidate();
+        let unit = CostWeights {
+            jerk_long: 1.0,
+            jerk_lat: 1.0,
+            velocity_offset: 1.0,
+            distance_to_reference: 1.0,
+            prediction: 1.0,
+        };
+        let zero = CostWeights {
+            jerk_long: 0.0,
+            jerk_lat: 0.0,
+            velocity_offset: 0.0,
+            distance_to_reference: 0.0,
+            prediction: 0.0,
+        };
+        let u = baseline_terms(&b, 0, 1.0, &unit, 0.7);
+        assert_relative_eq!(u.jerk_long, 3.0, epsilon = 1e-12);
+        assert_relative_eq!(u.distance_to_reference, 4.0 / 9.0, epsilon = 1e-12);
+        assert_relative_eq!(baseline_terms(&b, 0, 1.0, &zero, 0.7).total, 0.0);
+    }
+
+    #[test]
+    fn prediction_cost_is_the_gaussian_of_the_gap_to_moving_obstacles() {
+        let circle = |r: f64| Shape::Circle {
+            radius: r,
+            center: [0.0, 0.0],
+        };
+        let pose = |x: f64| Pose {
+            x,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let standing = |x: f64| {
+            Motion::Trajectory(
+                [0.0, 10.0]
+                    .map(|t| TimedPose {
+                        t,
+                        pose: pose(x),
+                        v: 0.0,
+                    })
+                    .to_vec(),
+            )
+        };
+        let world = World {
+            name: "straight".into(),
+            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [10.0, 0.0]]).unwrap(),
+            corridor: Corridor::constant(-2.0, 2.0).unwrap(),
+            obstacles: vec![
+                Obstacle {
+                    id: 1,
+                    kind: ObstacleKind::Pedestrian,
+                    label: "pedestrian".into(),
+                    shapes: vec![circle(0.3)],
+                    motion: standing(3.0),
+                },
+                // static obstacles are the collision check's business only
+                Obstacle {
+                    id: 2,
+                    kind: ObstacleKind::Static,
+                    label: "bollard".into(),
+                    shapes: vec![circle(0.1)],
+                    motion: Motion::Static(pose(1.0)),
+                },
+            ],
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        };
+        let mut b = one_candidate();
+        b.x.copy_from_slice(&[0.0, 1.0, 2.0, 2.5, 2.6]);
+        let cfg = PredictionConfig::default();
+        let mut field = PredictionField::default();
+        field.build(&world, 0.0, 0.1, 5, [0.0, 0.0], &cfg);
+        let radius = 0.5;
+        let expected: f64 = (0..5)
+            .map(|k| {
+                let gap = ((3.0 - b.x[k]).abs() - 0.3 - radius).max(0.0);
+                let sigma = cfg.sigma0 + cfg.sigma_rate * 0.1 * k as f64;
+                (-0.5 * gap * gap / (sigma * sigma)).exp()
+            })
+            .sum::<f64>()
+            * 0.1;
+        // the last two samples overlap the pedestrian: exp(0) each
+        assert!(expected > 0.2);
+        assert_relative_eq!(field.cost(&b, 0, radius), expected, epsilon = 1e-12);
+        // nothing within the prediction radius: no cost
+        let far = PredictionConfig { radius: 1.0, ..cfg };
+        field.build(&world, 0.0, 0.1, 5, [0.0, 0.0], &far);
+        assert_relative_eq!(field.cost(&b, 0, radius), 0.0);
     }
 }

@@ -97,9 +97,11 @@ pub struct PolishRecord {
 pub struct CandidateRecord {
     /// Terminal time T, s.
     pub t_end: f64,
-    /// Endpoint `s(T)` of the sampled candidate, m.
+    /// Endpoint `s(T)` of the sampled candidate (the trajectory's own value
+    /// at T, before refinement), m.
     pub s_end: f64,
-    /// Endpoint `d(T)` of the sampled candidate, m.
+    /// Endpoint `d(T)` of the sampled candidate, m (its target `d1`, unless
+    /// the sampler held the lateral offset of a candidate that barely moves).
     pub d_end: f64,
     /// Endpoint `s(T)` after refinement (equal to `s_end` without it), m.
     pub s_end_refined: f64,

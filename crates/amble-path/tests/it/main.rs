@@ -21,17 +21,25 @@ fn random_path(kappas: &[f64], seg_len: f64) -> ReferencePath {
     ReferencePath::from_polyline(&pts).expect("smooth random path")
 }
 
-/// Smallest distance from `q` to the path sampled every 2 mm, its straight
-/// extensions (5 m at each end) included.
+/// Smallest distance from `q` to the path sampled every 2 mm, plus the exact
+/// distance to its straight extensions (rays before the start and past the
+/// end), which the projection may land on.
 fn brute_distance(path: &ReferencePath, q: [f64; 2]) -> f64 {
-    let (a, b) = (-5.0, path.length() + 5.0);
-    let n = ((b - a) / 0.002) as usize;
-    (0..=n)
+    let n = (path.length() / 0.002) as usize;
+    let sampled = (0..=n)
         .map(|i| {
-            let p = path.point(a + (b - a) * i as f64 / n as f64, 0.0);
+            let p = path.point(path.length() * i as f64 / n as f64, 0.0);
             (p[0] - q[0]).hypot(p[1] - q[1])
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold(f64::INFINITY, f64::min);
+    let ray = |s_end: f64, dir: f64| {
+        let r = path.eval(s_end);
+        let (c, sn) = (dir * r.theta.cos(), dir * r.theta.sin());
+        let (dx, dy) = (q[0] - r.x, q[1] - r.y);
+        let along = (dx * c + dy * sn).max(0.0);
+        (dx - along * c).hypot(dy - along * sn)
+    };
+    sampled.min(ray(0.0, -1.0)).min(ray(path.length(), 1.0))
 }
 
 fn path_strategy(r_min: f64) -> impl Strategy<Value = ReferencePath> {
