@@ -1,5 +1,6 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | ci`.
 
+mod experiments;
 mod inspect;
 
 use std::path::{Path, PathBuf};
@@ -59,6 +60,8 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Experiments 1–3 of the paper on a set of scenarios: result files, figures, report.md.
+    Experiments(experiments::Args),
     /// Run what CI runs (.ci/run).
     Ci,
 }
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
             replan,
             out,
         ),
+        Command::Experiments(args) => experiments::run(&args),
         Command::Ci => ci(),
     };
     match result {
