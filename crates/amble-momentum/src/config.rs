@@ -3,6 +3,20 @@
 
 use crate::error::{Error, Result};
 
+/// What the refinement does with the lateral motion of a batch sampled in
+/// the low-speed form `d(s)` (ALGORITHM.md §3 "Low-speed mode").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LowSpeedLateral {
+    /// Refine `d(t)` like `s(t)` and derive `d′ = ḋ/ṡ`, `d″` from it
+    /// (held at 0 below [`SPEED_EPS`](crate::SPEED_EPS)).
+    #[default]
+    RefineTime,
+    /// Keep the sampled path `d(s)` and refine only `s(t)`: the lateral
+    /// state is `d(s(t))` with the chain rule, `d⃛ = d‴ṡ³ + 3d″ṡs̈ + d′s⃛`.
+    KeepPath,
+}
+
 /// Weights and solver passes of the objective `J` (paper eq. (mto_obj),
 /// ALGORITHM.md §3). With `m` the mass of [`SharedInputs`](crate::SharedInputs):
 ///
@@ -32,13 +46,26 @@ use crate::error::{Error, Result};
 #[serde(default, deny_unknown_fields)]
 pub struct MomentumConfig {
     /// `w_kin`, dimensionless: kinetic energy `½ w_kin m ‖v − v̄‖²` of the
-    /// velocity relative to the previous committed plan. Default 1.
+    /// velocity relative to the previous committed plan. Default 4 (was 1):
+    /// the cross-segment consistency is what keeps consecutive plans alike;
+    /// with 1 (the other defaults as they are) the car's executed
+    /// `jerk_long` median/IQR on ZAM_Tjunction-1_100_T-1 was 0.12/0.54 m/s³
+    /// and `jerk_jump_mean` 0.18, with 4 0.035/0.10 and 0.039 (the
+    /// baseline: 0.19/0.77, 0.26); walkers change little.
     pub kinetic: f64,
     /// `κ_v`, 1/s: curvature of the pace potential, `k_v = κ_v m` (N·s/m).
-    /// 0 switches the pace cue off. Default 0.5.
+    /// 0 switches the pace cue off. Default 16 (was 0.5): near `v_des` the
+    /// cue is quadratic, so a weak one makes small speed losses nearly free
+    /// and the selection braked in front of every bollard instead of
+    /// steering round it (campus_walkway 41.5 s and `jerk_long` median
+    /// 0.011 m/s³ with 0.5, 40.5 s and 0.0026 with 4, 40.3 s and 0.00002
+    /// with 16; the baseline: 40.1 s, 0.0004).
     pub k_v: f64,
     /// `f̄_s`, m/s² (N/kg): bound of the pace cue `F̄_s = f̄_s m`; `+∞` makes
-    /// `Φ_s` purely quadratic. Default 0.5.
+    /// `Φ_s` purely quadratic. Default 1 (was 0.5): with 0.5 the walker's
+    /// `jerk_long` IQR on campus_walkway was 0.032 m/s³ (the baseline's
+    /// 0.0096), with 1 0.0067; 1.5 brings back the car's jerk (IQR 0.57 on
+    /// ZAM_Tjunction-1_100_T-1 against 0.10).
     pub f_bar_s: f64,
     /// `κ_d`, 1/s²: curvature of the corridor potential, `k_d = κ_d m` (N/m).
     /// 0 switches the corridor cue off. Default 0.5.
@@ -54,12 +81,23 @@ pub struct MomentumConfig {
     /// Default 0.1.
     pub lambda_s: f64,
     /// `ℓ_j`, s⁴: jerk regulariser `λ_j ‖u‖²`, `λ_j = ℓ_j m`; must be > 0
-    /// (it keeps the Hessian positive definite). Default 2: with 0.01 the
-    /// refined walker plans from standstill all broke the 1 m/s³ jerk limit
-    /// (closed-loop sweep, see docs/FIDELITY.md).
+    /// (it keeps the Hessian positive definite). Default 0.25 (was 2, chosen
+    /// when the walker's jerk limit was 1 m/s³; it is 2 m/s³ now and the
+    /// polish QP bounds the winner's jerk): with 2 a 0.55 m lateral shift
+    /// over 3 s cost more than slowing by 0.5 m/s, so the walker slowed to
+    /// 0.3 m/s in front of the last bollard of campus_walkway; with the
+    /// present defaults and 2, `jerk_long` median/IQR there were
+    /// 0.0035/0.045 m/s³ against 0.00002/0.0067 with 0.25.
     pub lambda_j: f64,
     /// `ℓ_u`, 1/s²: robustness weight `λ_u = ℓ_u m` on
-    /// `Ψ_u = σ²(t)(1 + c_u ṡ²)` with `σ²` in m². Default 1.
+    /// `Ψ_u = σ²(t)(1 + c_u ṡ²)` with `σ²` in m². Default 0.1 (was 1): the
+    /// speed gradient `2 λ_u σ² c_u ṡ` outweighs the bounded pace cue as soon
+    /// as `σ²` grows, so with 1 the walker crawled toward the pedestrians of
+    /// corridor_pedestrians until no candidate was feasible (collision at
+    /// 16.1 s, when `σ²` was on whenever an agent was within 8 m); with the
+    /// proximity-weighted `σ²` of the planner, 1 still gives `jerk_long`
+    /// median 0.004 m/s³ there and 0.27 on ZAM_Tjunction-1_100_T-1, 0.1 gives
+    /// 0.0006 and 0.035.
     pub lambda_u: f64,
     /// `c_u`, s²/m²: speed amplification of the uncertainty. Default 1.
     pub c_u: f64,
@@ -72,7 +110,11 @@ pub struct MomentumConfig {
     /// Diagonal of `W_ep` for `η = [ṡ, s̈, ḋ, d̈]`; units 1, s, 1, s.
     /// Default `[1, 0.5, 1, 0.5]`.
     pub w_ep: [f64; 4],
-    /// `ω_T`, 1/s: terminal position target `w_T = ω_T m`. Default 10.
+    /// `ω_T`, 1/s: terminal position target `w_T = ω_T m`. Default 3 (was
+    /// 10): a softer pin to each candidate's lattice endpoint lets the
+    /// winners of consecutive cycles agree more; on junction_turn the
+    /// `jerk_jump_mean` was 0.0046 m/s³ with 10 (the baseline's 0.0042),
+    /// 0.0037 with 3.
     pub w_terminal: f64,
     /// `ω_η`, s (speeds) and s³ (accelerations): terminal velocity and
     /// acceleration target `w_η = ω_η m`. Default 1.
@@ -86,29 +128,41 @@ pub struct MomentumConfig {
     pub polish_passes: usize,
     /// Iteration cap of each polish QP. Default 100.
     pub polish_max_iter: u32,
+    /// Lateral handling of low-speed (`d(s)`) batches (ALGORITHM.md §3 asks
+    /// which gives the smoother executed path). Default
+    /// [`RefineTime`](LowSpeedLateral::RefineTime), measured against
+    /// [`KeepPath`](LowSpeedLateral::KeepPath) with the polish off for both
+    /// (the polish re-times `d`): on campus_walkway `jerk_long` IQR 0.0076
+    /// vs 0.049 m/s³, `jerk_lat` median 0.025 vs 0.023, `jerk_jump_mean` 0.022
+    /// vs 0.032, feasible share 0.84 vs 0.37 (the sampled `d(s)` quintics
+    /// break the yaw-rate limit in 20 % of the candidates, the refined `d(t)`
+    /// in 0.1 %); corridor_pedestrians and junction_turn alike (feasible
+    /// 0.88 vs 0.48 and 0.84 vs 0.50).
+    pub low_speed_lateral: LowSpeedLateral,
 }
 
 impl Default for MomentumConfig {
     fn default() -> Self {
         Self {
-            kinetic: 1.0,
-            k_v: 0.5,
-            f_bar_s: 0.5,
+            kinetic: 4.0,
+            k_v: 16.0,
+            f_bar_s: 1.0,
             k_d: 0.5,
             f_bar_d: 0.5,
             interaction: 1.0,
             lambda_s: 0.1,
-            lambda_j: 2.0,
-            lambda_u: 1.0,
+            lambda_j: 0.25,
+            lambda_u: 0.1,
             c_u: 1.0,
             w_track: 1.0,
             lambda_ep: 1.0,
             w_ep: [1.0, 0.5, 1.0, 0.5],
-            w_terminal: 10.0,
+            w_terminal: 3.0,
             w_eta: 1.0,
             passes: 2,
             polish_passes: 1,
             polish_max_iter: 100,
+            low_speed_lateral: LowSpeedLateral::RefineTime,
         }
     }
 }

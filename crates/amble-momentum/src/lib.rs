@@ -56,7 +56,7 @@ mod objective;
 mod polish;
 mod refine;
 
-pub use config::MomentumConfig;
+pub use config::{LowSpeedLateral, MomentumConfig};
 pub use env::{Environment, UniformEnvironment};
 pub use error::{Error, Result};
 pub use inputs::{SPEED_EPS, SharedInputs, TerminalTarget, Trajectory, write_row};

@@ -2,12 +2,13 @@
 //! objective as a sparse QP in `(ξ_0..ξ_N, u_0..u_{N−1})`, solved by clarabel.
 //! A failed solve keeps the candidate and reports the status.
 
-use amble_sampling::CandidateBatch;
+use amble_sampling::{CandidateBatch, LateralMode};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as ClarabelStatus, SupportedConeT,
 };
 
+use crate::config::LowSpeedLateral;
 use crate::env::Environment;
 use crate::error::{Error, Result};
 use crate::inputs::{SharedInputs, TerminalTarget, Trajectory, check_batch};
@@ -134,6 +135,9 @@ impl Refiner {
     /// forward simulation of the solved jerks from `ξ_0`. The pull term uses
     /// the sampled polynomial kept by the last refinement of this batch shape
     /// (the row itself if there is none). Never panics on solver failure.
+    /// With [`LowSpeedLateral::KeepPath`] on a low-speed batch no QP is
+    /// solved (it would re-time the kept path `d(s)` as `d(t)`): the row is
+    /// left as refined and the status is [`Unsolved`](SolverStatus::Unsolved).
     ///
     /// # Errors
     /// Only for unusable inputs: [`Error::NoSuchCandidate`],
@@ -195,7 +199,18 @@ impl Refiner {
         let mut iterate = Trajectory::from_row(batch, c);
         let mut status = SolverStatus::Solved;
         let mut iterations = 0;
-        for _ in 0..self.config().polish_passes {
+        // the QP re-times the lateral motion as d(t): with the sampled path
+        // d(s) kept, the row stays as refined
+        let keep_path = self.config().low_speed_lateral == LowSpeedLateral::KeepPath
+            && batch.mode == Some(LateralMode::LowSpeed);
+        if keep_path {
+            status = SolverStatus::Unsolved;
+        }
+        for _ in 0..if keep_path {
+            0
+        } else {
+            self.config().polish_passes
+        } {
             let (st, it, jerk) = solve_qp(
                 &problem,
                 target,

@@ -3,7 +3,7 @@
 //! columns of one multi-right-hand-side solve, a fixed number of
 //! relinearisation passes.
 
-use amble_sampling::CandidateBatch;
+use amble_sampling::{CandidateBatch, LateralMode};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::triangular_solve::{
@@ -11,7 +11,7 @@ use faer::linalg::triangular_solve::{
 };
 use faer::{Mat, Par};
 
-use crate::config::MomentumConfig;
+use crate::config::{LowSpeedLateral, MomentumConfig};
 use crate::env::Environment;
 use crate::error::{Error, Result};
 use crate::inputs::{SharedInputs, TerminalTarget, Trajectory, check_batch, write_row};
@@ -68,6 +68,9 @@ struct Sampled {
     samples: usize,
     s: Vec<f64>,
     d: Vec<f64>,
+    /// `d′`, `d″` of the sampled rows (the low-speed path `d(s)`).
+    d_p: Vec<f64>,
+    d_pp: Vec<f64>,
     valid: Vec<bool>,
 }
 
@@ -91,6 +94,8 @@ impl Sampled {
             self.valid.resize(candidates, false);
             self.s.resize(candidates * samples, 0.0);
             self.d.resize(candidates * samples, 0.0);
+            self.d_p.resize(candidates * samples, 0.0);
+            self.d_pp.resize(candidates * samples, 0.0);
         }
     }
 
@@ -98,8 +103,22 @@ impl Sampled {
         let r = batch.row(c);
         let o = c * self.samples;
         self.s[o..o + self.samples].copy_from_slice(&batch.s[r.clone()]);
-        self.d[o..o + self.samples].copy_from_slice(&batch.d[r]);
+        self.d[o..o + self.samples].copy_from_slice(&batch.d[r.clone()]);
+        self.d_p[o..o + self.samples].copy_from_slice(&batch.d_p[r.clone()]);
+        self.d_pp[o..o + self.samples].copy_from_slice(&batch.d_pp[r]);
         self.valid[c] = true;
+    }
+
+    /// The sampled path `(s_k, d_k, d′_k, d″_k)` of candidate `c`.
+    fn path(&self, c: usize) -> PathTable<'_> {
+        let o = c * self.samples;
+        let r = o..o + self.samples;
+        PathTable {
+            s: &self.s[r.clone()],
+            d: &self.d[r.clone()],
+            d_p: &self.d_p[r.clone()],
+            d_pp: &self.d_pp[r],
+        }
     }
 
     pub(crate) fn get(&self, c: usize, samples: usize) -> Option<(&[f64], &[f64])> {
@@ -395,6 +414,31 @@ impl Refiner {
             }
         }
 
+        // Low-speed batches with the sampled path kept: the lateral state is
+        // d(s(t)) of the refined s(t).
+        if config.low_speed_lateral == LowSpeedLateral::KeepPath
+            && batch.mode == Some(LateralMode::LowSpeed)
+        {
+            for j in 0..count {
+                let table = sampled.path(first + j);
+                let (xs, us) = (scratch.xs.col_as_slice(j), scratch.us.col_as_slice(j));
+                let (xd, ud) = (
+                    scratch.xd.col_as_slice_mut(j),
+                    scratch.ud.col_as_slice_mut(j),
+                );
+                for k in 0..n1 {
+                    let (s, s_d, s_dd) = (xs[3 * k], xs[3 * k + 1], xs[3 * k + 2]);
+                    let [l0, l1, l2, l3] = table.eval(s);
+                    xd[3 * k] = l0;
+                    xd[3 * k + 1] = l1 * s_d;
+                    xd[3 * k + 2] = l2 * s_d * s_d + l1 * s_dd;
+                    if k < n {
+                        ud[k] = l3 * s_d * s_d * s_d + 3.0 * l2 * s_d * s_dd + l1 * us[k];
+                    }
+                }
+            }
+        }
+
         // Write back, ξ_0 exactly, and score.
         let mut terms = Vec::with_capacity(count);
         for (j, target) in targets.iter().enumerate() {
@@ -444,6 +488,53 @@ impl Refiner {
             l_d,
         });
         Ok(true)
+    }
+}
+
+/// A sampled low-speed path `d(s)` on the grid: `d`, `d′`, `d″` at
+/// non-decreasing `s_k`.
+struct PathTable<'a> {
+    s: &'a [f64],
+    d: &'a [f64],
+    d_p: &'a [f64],
+    d_pp: &'a [f64],
+}
+
+impl PathTable<'_> {
+    /// `[d, d′, d″, d‴]` at `s`: the quintic Hermite interpolant of
+    /// `(d, d′, d″)` on the bracketing interval (exact for the sampled
+    /// quintic `d(σ)`); constant `d` outside the table (as the padding).
+    fn eval(&self, s: f64) -> [f64; 4] {
+        let n = self.s.len();
+        if n == 0 {
+            return [0.0; 4];
+        }
+        if n == 1 || s < self.s[0] {
+            return [self.d[0], 0.0, 0.0, 0.0];
+        }
+        if s > self.s[n - 1] {
+            return [self.d[n - 1], 0.0, 0.0, 0.0];
+        }
+        let i = self.s.partition_point(|&x| x <= s).clamp(1, n - 1) - 1;
+        let h = self.s[i + 1] - self.s[i];
+        if h <= 1e-12 {
+            return [self.d[i], self.d_p[i], self.d_pp[i], 0.0];
+        }
+        let x = (s - self.s[i]) / h;
+        let (p0, v0, a0) = (self.d[i], self.d_p[i] * h, self.d_pp[i] * h * h);
+        let (p1, v1, a1) = (self.d[i + 1], self.d_p[i + 1] * h, self.d_pp[i + 1] * h * h);
+        // q(x) = Σ c_m x^m on [0, 1] with q, q′, q″ given at both ends
+        let c0 = p0;
+        let c1 = v0;
+        let c2 = 0.5 * a0;
+        let c3 = 10.0 * (p1 - p0) - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
+        let c4 = -15.0 * (p1 - p0) + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
+        let c5 = 6.0 * (p1 - p0) - 3.0 * (v0 + v1) - 0.5 * (a0 - a1);
+        let q = c0 + x * (c1 + x * (c2 + x * (c3 + x * (c4 + x * c5))));
+        let q1 = c1 + x * (2.0 * c2 + x * (3.0 * c3 + x * (4.0 * c4 + x * 5.0 * c5)));
+        let q2 = 2.0 * c2 + x * (6.0 * c3 + x * (12.0 * c4 + x * 20.0 * c5));
+        let q3 = 6.0 * c3 + x * (24.0 * c4 + x * 60.0 * c5);
+        [q, q1 / h, q2 / (h * h), q3 / (h * h * h)]
     }
 }
 
@@ -572,7 +663,118 @@ fn simulate(axis: &Axis, x0: [f64; 3], u: &[f64], x: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::env::UniformEnvironment;
+    use amble_path::FrenetState;
+    use amble_sampling::{CandidateSpec, FrenetStart, Grid, Longitudinal, Quintic};
     use approx::assert_relative_eq;
+
+    #[test]
+    fn path_table_reproduces_a_sampled_quintic() {
+        let q = Quintic::new([0.1, 0.2, -0.3], [0.6, 0.0, 0.0], 2.5).unwrap();
+        // uneven, non-decreasing knots with a repeated one (standstill)
+        let knots = [0.0, 0.2, 0.2, 0.55, 1.1, 1.6, 2.5];
+        let ev: Vec<[f64; 4]> = knots.iter().map(|&x| q.eval(x)).collect();
+        let d: Vec<f64> = ev.iter().map(|e| e[0]).collect();
+        let d_p: Vec<f64> = ev.iter().map(|e| e[1]).collect();
+        let d_pp: Vec<f64> = ev.iter().map(|e| e[2]).collect();
+        let table = PathTable {
+            s: &knots,
+            d: &d,
+            d_p: &d_p,
+            d_pp: &d_pp,
+        };
+        for k in 0..=100 {
+            let x = 2.5 * f64::from(k) / 100.0;
+            let (got, want) = (table.eval(x), q.eval(x));
+            for i in 0..4 {
+                assert_relative_eq!(got[i], want[i], epsilon = 1e-9, max_relative = 1e-9);
+            }
+        }
+        // outside the table: the padding (constant d)
+        for (x, want) in [(3.0, [d[6], 0.0, 0.0, 0.0]), (-0.1, [d[0], 0.0, 0.0, 0.0])] {
+            let got = table.eval(x);
+            for i in 0..4 {
+                assert_relative_eq!(got[i], want[i], epsilon = 1e-15);
+            }
+        }
+        assert_relative_eq!(d[6], 0.6, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn keep_path_keeps_the_sampled_lateral_path() {
+        let start = FrenetStart {
+            s: 2.0,
+            s_d: 0.8,
+            s_dd: 0.1,
+            d: 0.1,
+            d_d: 0.04,
+            d_dd: 0.0,
+            d_p: 0.05,
+            d_pp: 0.0,
+        };
+        let specs: Vec<CandidateSpec> = [(2.0, 3.8, -0.3), (3.0, 5.0, 0.4)]
+            .iter()
+            .map(|&(t_end, s1, d_end)| CandidateSpec {
+                t_end,
+                longitudinal: Longitudinal::Position {
+                    s1,
+                    s_d1: 1.0,
+                    s_dd1: 0.0,
+                },
+                d_end,
+                index: [0; 3],
+            })
+            .collect();
+        let grid = Grid::new(0.1, 3.0);
+        let mut batch = CandidateBatch::default();
+        amble_sampling::fill(&mut batch, grid, &start, &specs, LateralMode::LowSpeed).unwrap();
+        let sampled = batch.clone();
+        let xi0 = FrenetState {
+            s: start.s,
+            s_d: start.s_d,
+            s_dd: start.s_dd,
+            d: start.d,
+            d_d: start.d_d,
+            d_dd: start.d_dd,
+        };
+        let shared = SharedInputs::holding_velocity(xi0, batch.samples, 12.0).unwrap();
+        let targets: Vec<TerminalTarget> = (0..batch.len())
+            .map(|c| TerminalTarget::from_row(&batch, c, [1.0, 0.0, 0.0, 0.0]))
+            .collect();
+        let env = UniformEnvironment {
+            v_des: 1.3,
+            ..UniformEnvironment::default()
+        };
+        let mut r = Refiner::new(MomentumConfig {
+            low_speed_lateral: LowSpeedLateral::KeepPath,
+            ..MomentumConfig::default()
+        })
+        .unwrap();
+        r.refine_batch(&mut batch, &targets, &shared, &env).unwrap();
+        let mut moved = 0.0_f64;
+        for (c, spec) in specs.iter().enumerate() {
+            let span = sampled.meta[c].s_end - start.s;
+            let q = Quintic::new(
+                [start.d, start.d_p, start.d_pp],
+                [spec.d_end, 0.0, 0.0],
+                span,
+            )
+            .unwrap();
+            for i in batch.row(c) {
+                let x = batch.s[i] - start.s;
+                let want = if x <= span {
+                    q.eval(x)
+                } else {
+                    [spec.d_end, 0.0, 0.0, 0.0]
+                };
+                assert_relative_eq!(batch.d[i], want[0], epsilon = 1e-9);
+                assert_relative_eq!(batch.d_d[i], want[1] * batch.s_d[i], epsilon = 1e-9);
+                moved = moved.max((batch.s[i] - sampled.s[i]).abs());
+            }
+        }
+        // the longitudinal motion was refined (v_des ≠ the sampled pace)
+        assert!(moved > 1e-3, "s(t) unchanged: {moved}");
+    }
 
     #[test]
     fn structured_products_match_the_dense_condensed_matrices() {

@@ -7,7 +7,7 @@ use std::ops::Range;
 use amble_path::FrenetState;
 use amble_sampling::{CandidateSpec, Longitudinal, Quintic};
 
-use crate::config::RegulationConfig;
+use crate::config::{LateralOrigin, RegulationConfig};
 use crate::error::Result;
 use crate::input::{CycleInput, LateralFree};
 use crate::math::{quintic_min_speed, r_ep, reachable_range, regulate_eta};
@@ -62,7 +62,8 @@ pub struct HorizonInfo {
     /// with `d` snapped to the lateral grid: the ellipse's centre and the
     /// lattice's centre point.
     pub reference: FrenetState,
-    /// Corridor centre `d_c` at `s_ref`, origin of the lateral grid, m.
+    /// Origin of the lateral grid, m: the corridor centre `d_c` at `s_ref`,
+    /// or 0 with [`LateralOrigin::Reference`].
     pub d_c: f64,
     /// Longitudinal semi-axis `a_s`, m.
     pub a_s: f64,
@@ -143,6 +144,9 @@ impl RegulatedCluster {
 ///    W_ep²)⁻¹(η_nat − η_ref)`, `η_nat = [ṡ_nat, 0, 0, 0]`; drop points whose
 ///    quintic `(s0, ṡ0, s̈0) → (s1, η1[0], η1[1])` has `ṡ < 0` on `[0, T]`;
 /// 5. `R_ep = ‖W_ep(η1 − η_ref)‖²`.
+///
+/// The grid's origin is `d_c`, the corridor centre, or the reference path
+/// (`d = 0`) with [`LateralOrigin::Reference`].
 ///
 /// `d_nom` is the value of the lateral grid nearest `d_c` (ties: the side
 /// nearer `d0`, then the left) inside the narrowed corridor whose nominal
@@ -228,20 +232,36 @@ impl Regulator {
 
             // 2. lateral semi-axis and grid at s_ref
             let (right, left) = input.corridor.bounds(s_ref);
-            let d_c = 0.5 * (right + left);
+            let d_c = match cfg.lateral_origin {
+                LateralOrigin::Reference => 0.0,
+                LateralOrigin::Auto | LateralOrigin::CorridorCentre => 0.5 * (right + left),
+            };
             let usable = (0.5 * (left - right) - clearance).max(0.0);
             let a_d = cfg.share_d * usable;
             let gap_d = gap(cfg.delta0_d, a_d, cfg.n_d);
+            // the corridor-centre grid is symmetric in the corridor by
+            // construction; an off-centre origin must not search outside it
+            let (lo, hi) = match cfg.lateral_origin {
+                LateralOrigin::Reference => (right + clearance, left - clearance),
+                LateralOrigin::Auto | LateralOrigin::CorridorCentre => (d_c - usable, d_c + usable),
+            };
             let k_max = if gap_d > 0.0 {
-                (usable / gap_d + GEOM_TOL).floor() as i64
+                ((hi - d_c).max(d_c - lo).max(0.0) / gap_d + GEOM_TOL).floor() as i64
             } else {
                 0
             };
-            let key = (d_c, gap_d, k_max);
+            let key = (d_c, gap_d, k_max, lo, hi);
             let (d_nom, nominal_free) = match cache {
                 Some(c) if c.key == key => c.value,
                 _ => {
-                    let value = nominal_lateral(d_c, gap_d, k_max, x0.d, x0.s, s_to, free);
+                    let grid = Grid {
+                        origin: d_c,
+                        gap: gap_d,
+                        k_max,
+                        lo,
+                        hi,
+                    };
+                    let value = nominal_lateral(&grid, x0.d, x0.s, s_to, free);
                     cache = Some(NominalCache { key, value });
                     value
                 }
@@ -349,12 +369,23 @@ impl Regulator {
     }
 }
 
-/// The last nominal lateral choice: grid `(d_c, gap_d, k_max)` → `(d_nom,
-/// free)`.
+/// The last nominal lateral choice: grid `(d_o, gap_d, k_max, lo, hi)` →
+/// `(d_nom, free)`.
 #[derive(Clone, Copy)]
 struct NominalCache {
-    key: (f64, f64, i64),
+    key: (f64, f64, i64, f64, f64),
     value: (f64, bool),
+}
+
+/// The lateral grid `origin + k·gap`, `|k| ≤ k_max`, of which only the values
+/// in `[lo, hi]` (the corridor narrowed by half-width and margin) are
+/// admissible nominal offsets.
+struct Grid {
+    origin: f64,
+    gap: f64,
+    k_max: i64,
+    lo: f64,
+    hi: f64,
 }
 
 /// `min(Δ0, 2a/(n − 1))`; 0 when `a = 0` or `n = 1` (a single point).
@@ -366,33 +397,110 @@ fn gap(delta0: f64, a: f64, n: usize) -> f64 {
     }
 }
 
-/// The grid value `d_c + k·gap` (`|k| ≤ k_max`) nearest `d_c` whose nominal
-/// path is free; ties go to the side nearer `d0`, then to the left (`k > 0`).
-/// `(d_c, false)` if none is.
+/// The grid value `d_o + k·gap` (`|k| ≤ k_max`, inside `[lo, hi]`) nearest
+/// the origin `d_o` whose nominal path is free; ties go to the side nearer
+/// `d0`, then to the left (`k > 0`). `(d_o, false)` if none is.
 fn nominal_lateral<F: LateralFree + ?Sized>(
-    d_c: f64,
-    gap: f64,
-    k_max: i64,
+    grid: &Grid,
     d0: f64,
     s_from: f64,
     s_to: f64,
     free: &F,
 ) -> (f64, bool) {
-    if free.lateral_free(d_c, s_from, s_to) {
+    let tol = GEOM_TOL * (1.0 + grid.lo.abs().max(grid.hi.abs())) + GEOM_TOL;
+    let inside = |d: f64| d >= grid.lo - tol && d <= grid.hi + tol;
+    let d_c = grid.origin;
+    if inside(d_c) && free.lateral_free(d_c, s_from, s_to) {
         return (d_c, true);
     }
-    for m in 1..=k_max {
-        let (left, right) = (d_c + m as f64 * gap, d_c - m as f64 * gap);
+    for m in 1..=grid.k_max {
+        let (left, right) = (d_c + m as f64 * grid.gap, d_c - m as f64 * grid.gap);
         let order = if (right - d0).abs() < (left - d0).abs() {
             [right, left]
         } else {
             [left, right]
         };
         for d in order {
-            if free.lateral_free(d, s_from, s_to) {
+            if inside(d) && free.lateral_free(d, s_from, s_to) {
                 return (d, true);
             }
         }
     }
     (d_c, false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::Limits;
+    use amble_world::Corridor;
+
+    fn cycle(
+        origin: LateralOrigin,
+        d0: f64,
+        free: impl Fn(f64, f64, f64) -> bool,
+    ) -> RegulatedCluster {
+        let cfg = RegulationConfig {
+            lateral_origin: origin,
+            ..RegulationConfig::default()
+        };
+        // off-centre corridor: centre at d = 0.6
+        let corridor = Corridor::constant(-0.8, 2.0).unwrap();
+        let input = CycleInput {
+            start: FrenetState {
+                s_d: 1.0,
+                d: d0,
+                ..FrenetState::default()
+            },
+            previous: None,
+            v_des: 1.0,
+            limits: Limits::new(1.4, 0.5, 0.3, 0.2).unwrap(),
+            corridor: &corridor,
+        };
+        let mut reg = Regulator::new(cfg).unwrap();
+        reg.regulate(&input, &free).clone()
+    }
+
+    #[test]
+    fn the_reference_origin_anchors_the_grid_at_d_zero() {
+        let all_free = |_: f64, _: f64, _: f64| true;
+        let c = cycle(LateralOrigin::Reference, 0.0, all_free);
+        assert!(!c.is_empty());
+        for h in &c.horizons {
+            assert!(h.d_c.abs() < 1e-15 && h.nominal_free);
+            assert!(h.reference.d.abs() < 1e-12, "d_ref = {}", h.reference.d);
+            for s in &c.specs[h.candidates.clone()] {
+                let k = s.d_end / h.gap_d;
+                assert!(
+                    (k - k.round()).abs() < 1e-9,
+                    "d1 = {} off the grid",
+                    s.d_end
+                );
+            }
+        }
+        // the corridor centre as the origin: the grid sits around 0.6
+        let c = cycle(LateralOrigin::CorridorCentre, 0.0, all_free);
+        for h in &c.horizons {
+            assert!((h.d_c - 0.6).abs() < 1e-12 && (h.reference.d - 0.6).abs() < 1e-12);
+        }
+        // `Auto` on its own is the corridor centre
+        let a = cycle(LateralOrigin::Auto, 0.0, all_free);
+        assert_eq!(a.specs, c.specs);
+    }
+
+    #[test]
+    fn the_nominal_offset_stays_in_the_corridor_with_the_reference_origin() {
+        // blocked around d = 0; the narrowed corridor is [−0.3, 1.5], so the
+        // right side (nearer d0) has no free grid value left
+        let blocked = |d: f64, _: f64, _: f64| d.abs() >= 0.5;
+        let c = cycle(LateralOrigin::Reference, -0.1, blocked);
+        for h in &c.horizons {
+            assert!(h.nominal_free);
+            assert!(
+                h.nominal.d >= 0.5 && h.nominal.d <= 1.5 + 1e-9,
+                "d_nom = {}",
+                h.nominal.d
+            );
+        }
+    }
 }

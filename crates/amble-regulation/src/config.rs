@@ -2,6 +2,30 @@
 
 use crate::error::{Error, Result, check};
 
+/// Origin `d_o` of the fixed lateral grid `d_o + k·gap_d` (and the side the
+/// nominal offset `d_nom` stays nearest to).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LateralOrigin {
+    /// Resolved by the caller. The planner uses
+    /// [`Reference`](Self::Reference) for vehicles and
+    /// [`CorridorCentre`](Self::CorridorCentre) otherwise; the regulator
+    /// on its own treats it as `CorridorCentre`.
+    #[default]
+    Auto,
+    /// The corridor centre `d_c(s_ref) = ½(d_right + d_left)` (ALGORITHM.md
+    /// §2b). Right for walkways, whose corridor is laid around the walkway.
+    CorridorCentre,
+    /// The reference path, `d = 0`. A vehicle's reference is its lane's
+    /// centre line while the lanelet bounds that make its corridor widen and
+    /// shift through a junction: on `ZAM_Tjunction-1_27_T-1` `d_c` wanders
+    /// by up to 0.28 m, and a grid anchored there moves under the lateral
+    /// targets every cycle. Proposed method, closed loop: executed
+    /// `jerk_lat` median 0.025 m/s³ there with the corridor centre, 0.008
+    /// with the reference (0.037 vs 0.018 on `ZAM_Tjunction-1_36_T-1`).
+    Reference,
+}
+
 /// Parameters of endpoint regulation (ALGORITHM.md §2b).
 ///
 /// Symbols ↔ fields: `ρ` = [`rho`](Self::rho), `a_c` =
@@ -65,6 +89,9 @@ pub struct RegulationConfig {
     /// (counted in [`Counts::outside_corridor`](crate::Counts)). Only
     /// matters when the reference is off-centre. Default true.
     pub clip_to_corridor: bool,
+    /// Origin of the fixed lateral grid. Default
+    /// [`Auto`](LateralOrigin::Auto).
+    pub lateral_origin: LateralOrigin,
 }
 
 impl Default for RegulationConfig {
@@ -82,6 +109,7 @@ impl Default for RegulationConfig {
             lambda_ep: 1.0,
             w_ep: [1.0; 4],
             clip_to_corridor: true,
+            lateral_origin: LateralOrigin::Auto,
         }
     }
 }

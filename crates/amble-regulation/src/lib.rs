@@ -42,7 +42,7 @@ mod input;
 mod math;
 
 pub use cluster::{Counts, HorizonInfo, RegulatedCluster, Regulator, SPEED_TOL};
-pub use config::RegulationConfig;
+pub use config::{LateralOrigin, RegulationConfig};
 pub use error::{Error, Result};
 pub use input::{CycleInput, LateralFree, Limits, PreviousPlan};
 pub use math::{quintic_min_speed, r_ep, reachable_range, regulate_eta};

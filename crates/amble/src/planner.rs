@@ -89,6 +89,7 @@ pub struct Planner {
     prediction: PredictionField,
     costs: Vec<CostTerms>,
     r_ep: Vec<f64>,
+    sampled_end: Vec<[f64; 2]>,
     momentum: crate::proposed::Proposed,
 }
 
@@ -131,6 +132,7 @@ impl Planner {
             prediction: PredictionField::default(),
             costs: Vec::new(),
             r_ep: Vec::new(),
+            sampled_end: Vec::new(),
             momentum,
             config,
             device,
@@ -350,6 +352,13 @@ impl Planner {
         if !filled {
             self.batch.clear();
         }
+        // each candidate's sampled endpoint (s, d) at its own terminal time,
+        // before any refinement (METRICS.md endpoint_nn)
+        self.sampled_end.clear();
+        for i in 0..self.batch.len() {
+            let k = self.batch.row(i).start + self.batch.meta[i].valid_samples.saturating_sub(1);
+            self.sampled_end.push([self.batch.s[k], self.batch.d[k]]);
+        }
         timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - timing.regulation_us;
 
         // 3. momentum-aware refinement (every candidate, batched)
@@ -425,8 +434,8 @@ impl Planner {
             let k_end = self.batch.row(i).start + m.valid_samples.saturating_sub(1);
             out.candidates.push(CandidateRecord {
                 t_end: m.t_end,
-                s_end: m.s_end,
-                d_end: m.d_end,
+                s_end: self.sampled_end[i][0],
+                d_end: self.sampled_end[i][1],
                 s_end_refined: self.batch.s[k_end],
                 d_end_refined: self.batch.d[k_end],
                 s_d_end: m.s_d_end,
@@ -515,9 +524,10 @@ impl Planner {
         }
     }
 
-    /// A stopping manoeuvre within the device limits: velocity keeping to
-    /// `ṡ = 0` over `T = clamp(2ṡ0/a_max, t_min, H)` (peak deceleration
-    /// ≈ 0.75 a_max), lateral offset held; then standstill.
+    /// A stopping manoeuvre within the device's brake limit `a_b`: velocity
+    /// keeping to `ṡ = 0` over `T = max(2ṡ0/a_b, t_min)` (peak deceleration
+    /// 0.75 a_b), or, if that exceeds the horizon H, to
+    /// `ṡ1 = ṡ0 − 0.95 a_b H/1.5` at H; the lateral offset is held.
     fn emergency(
         &mut self,
         start: &FrenetStart,
@@ -528,14 +538,22 @@ impl Planner {
     ) {
         let cfg = &self.config.sampling;
         let a = self.device.limits.brake_limit().max(1e-3);
-        let t_stop = (2.0 * start.s_d / a).clamp(cfg.t_min.min(cfg.horizon), cfg.horizon);
+        // the quartic's peak deceleration is 1.5·Δv/T (for s̈0 = 0): stop in
+        // T = 2ṡ0/a (0.75 a), or, when that is longer than the horizon, shed
+        // as much speed as 0.95 a allows within it
+        let t_full = 2.0 * start.s_d / a;
+        let (t_stop, s_d1) = if t_full <= cfg.horizon {
+            (t_full.max(cfg.t_min.min(cfg.horizon)), 0.0)
+        } else {
+            (
+                cfg.horizon,
+                (start.s_d - 0.95 * a * cfg.horizon / 1.5).max(0.0),
+            )
+        };
         self.specs.clear();
         self.specs.push(CandidateSpec {
             t_end: t_stop,
-            longitudinal: Longitudinal::VelocityKeeping {
-                s_d1: 0.0,
-                s_dd1: 0.0,
-            },
+            longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: 0.0 },
             d_end: start.d,
             index: [u16::MAX; 3],
         });
@@ -574,5 +592,232 @@ pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec
             v: batch.v[i],
             a: batch.a[i],
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_feasibility::Reason;
+    use amble_path::ReferencePath;
+    use amble_world::{Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile};
+
+    /// A straight 40 m walkway, 2.2 m wide, along +x.
+    fn straight_world(obstacles: Vec<Obstacle>) -> World {
+        World {
+            name: "straight".into(),
+            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
+            corridor: Corridor::constant(-1.1, 1.1).unwrap(),
+            obstacles,
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        }
+    }
+
+    /// A 0.2 m thick wall across the whole corridor, its near face at `x`.
+    fn wall(x: f64) -> Obstacle {
+        Obstacle {
+            id: 1,
+            kind: ObstacleKind::Static,
+            label: "wall".into(),
+            shapes: vec![Shape::Rectangle {
+                length: 0.2,
+                width: 4.0,
+                center: [0.0, 0.0],
+                orientation: 0.0,
+            }],
+            motion: Motion::Static(Pose {
+                x: x + 0.1,
+                y: 0.0,
+                theta: 0.0,
+            }),
+        }
+    }
+
+    fn baseline() -> Planner {
+        Planner::new(
+            PlannerConfig::for_method(Method::Baseline),
+            amble_device::bundled_walker(),
+        )
+        .unwrap()
+    }
+
+    /// The device on the centre line at `x`, heading +x at speed `v`.
+    fn state(x: f64, v: f64) -> PlanningState {
+        PlanningState {
+            t: 0.0,
+            cartesian: CartesianState {
+                x,
+                y: 0.0,
+                theta: 0.0,
+                kappa: 0.0,
+                v,
+                a: 0.0,
+            },
+            frenet: None,
+            desired_speed: 1.0,
+        }
+    }
+
+    /// Where the wall goes: 0.1 m ahead of the footprint's front, inside the
+    /// safety margin, so every candidate collides from its first sample.
+    fn wall_ahead(planner: &Planner, x: f64) -> World {
+        let front = planner
+            .device()
+            .footprint
+            .iter()
+            .map(|p| p[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        straight_world(vec![wall(x + front + 0.1)])
+    }
+
+    #[test]
+    fn a_nan_in_the_state_is_refused_naming_the_field() {
+        let mut planner = baseline();
+        let world = straight_world(Vec::new());
+        let mut s = state(5.0, 1.0);
+        s.cartesian.y = f64::NAN;
+        assert!(matches!(
+            planner.plan(&s, &world, None),
+            Err(PlanError::NonFiniteState { field: "y", .. })
+        ));
+        let mut s = state(5.0, 1.0);
+        s.desired_speed = f64::INFINITY;
+        assert!(matches!(
+            planner.plan(&s, &world, None),
+            Err(PlanError::NonFiniteState {
+                field: "desired_speed",
+                ..
+            })
+        ));
+        let good = state(5.0, 1.0);
+        let mut p = planner
+            .initial_point(&good.cartesian, good.t, &world)
+            .unwrap();
+        p.s_d = f64::NAN;
+        let s = PlanningState {
+            frenet: Some(p),
+            ..good
+        };
+        let err = planner.plan(&s, &world, None).unwrap_err();
+        assert!(
+            matches!(err, PlanError::NonFiniteState { field: "s_d", value } if value.is_nan()),
+            "{err}"
+        );
+        assert!(err.to_string().contains("`s_d`"), "{err}");
+        // and the planner still works afterwards
+        assert_eq!(
+            planner.plan(&good, &world, None).unwrap().status,
+            PlanStatus::Ok
+        );
+    }
+
+    /// Checks an emergency plan: a finite stop, speed falling monotonically
+    /// to ~0, deceleration within the device's brake limit.
+    fn check_emergency_stop(planner: &Planner, plan: &Plan, v0: f64) {
+        assert_eq!(plan.status, PlanStatus::Emergency);
+        assert_eq!(plan.selected, None);
+        assert_eq!(plan.feasible, 0);
+        assert!(!plan.candidates.is_empty());
+        assert!(
+            plan.candidates
+                .iter()
+                .all(|c| c.failed.contains(Reason::Collision))
+        );
+        let traj = &plan.trajectory;
+        assert_eq!(traj.len(), planner.config().sampling.grid().samples());
+        for p in traj {
+            for v in [
+                p.t, p.s, p.s_d, p.s_dd, p.s_ddd, p.d, p.x, p.y, p.theta, p.v, p.a,
+            ] {
+                assert!(v.is_finite(), "{p:?}");
+            }
+        }
+        approx::assert_relative_eq!(traj[0].v, v0, epsilon = 1e-9);
+        let brake = planner.device().limits.brake_limit();
+        for w in traj.windows(2) {
+            assert!(
+                w[1].v <= w[0].v + 1e-9,
+                "speed rises: {:?} -> {:?}",
+                w[0],
+                w[1]
+            );
+            assert!(
+                w[1].s >= w[0].s - 1e-9,
+                "reverses: {:?} -> {:?}",
+                w[0],
+                w[1]
+            );
+        }
+        for p in traj {
+            assert!(
+                p.s_dd >= -brake - 1e-9,
+                "s_dd {} beyond brake limit {brake}",
+                p.s_dd
+            );
+            assert!(p.a >= -brake - 1e-9, "a {} beyond brake limit {brake}", p.a);
+            approx::assert_abs_diff_eq!(p.d, traj[0].d, epsilon = 1e-9);
+        }
+        // a quartic stop peaks at 1.5·Δv/T: within the horizon H it stops
+        // from up to a·H/1.5, and from faster sheds 0.95 of that
+        let last = traj.last().unwrap();
+        let horizon = planner.config().sampling.horizon;
+        if v0 <= brake * horizon / 1.5 {
+            assert!(last.v.abs() < 1e-6 && last.s_d.abs() < 1e-6, "{last:?}");
+        } else {
+            let expected = v0 - 0.95 * brake * horizon / 1.5;
+            approx::assert_abs_diff_eq!(last.s_d, expected, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_wall_across_the_corridor_gives_a_stop_within_the_brake_limit() {
+        let mut planner = baseline();
+        let world = wall_ahead(&planner, 5.0);
+        let plan = planner.plan(&state(5.0, 0.8), &world, None).unwrap();
+        check_emergency_stop(&planner, &plan, 0.8);
+    }
+
+    #[test]
+    fn emergency_stop_from_near_top_speed_stays_within_the_brake_limit() {
+        let mut planner = baseline();
+        let world = wall_ahead(&planner, 5.0);
+        let v0 = 1.3; // below the walker's v_max 1.4 m/s
+        let plan = planner.plan(&state(5.0, v0), &world, None).unwrap();
+        check_emergency_stop(&planner, &plan, v0);
+    }
+
+    #[test]
+    fn plan_into_twice_reuses_the_plan_and_repeats_the_result() {
+        let mut planner = baseline();
+        let world = straight_world(Vec::new());
+        let s = state(5.0, 1.0);
+        let fresh = planner.plan(&s, &world, None).unwrap();
+        let mut out = Plan::default();
+        planner.plan_into(&s, &world, None, &mut out).unwrap();
+        let (traj_ptr, cand_ptr) = (out.trajectory.as_ptr(), out.candidates.as_ptr());
+        let first = out.clone();
+        planner.plan_into(&s, &world, None, &mut out).unwrap();
+        // the same buffers, refilled
+        assert_eq!(out.trajectory.as_ptr(), traj_ptr);
+        assert_eq!(out.candidates.as_ptr(), cand_ptr);
+        for p in [&first, &fresh] {
+            assert_eq!(out.status, PlanStatus::Ok);
+            assert_eq!(out.status, p.status);
+            assert_eq!(out.selected, p.selected);
+            assert_eq!(out.trajectory, p.trajectory);
+            assert_eq!(out.candidates, p.candidates);
+            assert_eq!(out.cost, p.cost);
+            assert_eq!(out.reason_counts, p.reason_counts);
+            assert_eq!(out.feasible, p.feasible);
+        }
+        // an emergency into the same plan, then a normal cycle again
+        let blocked = wall_ahead(&planner, 5.0);
+        planner.plan_into(&s, &blocked, None, &mut out).unwrap();
+        assert_eq!(out.status, PlanStatus::Emergency);
+        planner.plan_into(&s, &world, None, &mut out).unwrap();
+        assert_eq!(out.selected, first.selected);
+        assert_eq!(out.trajectory, first.trajectory);
     }
 }

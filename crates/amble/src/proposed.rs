@@ -2,13 +2,13 @@
 //! the batched momentum-aware refinement and the constrained polish
 //! (amble-momentum), with the world seen through [`WorldEnv`].
 
-use amble_device::DeviceModel;
+use amble_device::{DeviceKind, DeviceModel};
 use amble_feasibility::{Checker, FeasibilityReport};
 use amble_momentum::{
     Environment, PolishLimits, Refiner, SharedInputs, SolverStatus, TerminalTarget,
 };
 use amble_path::FrenetState;
-use amble_regulation::{CycleInput, PreviousPlan, Regulator};
+use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
 use amble_world::World;
 
@@ -18,11 +18,20 @@ use crate::planner::{PlannerError, PlanningState, write_row};
 
 /// Bounded interaction force (paper eq. (int_main)):
 /// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
-/// with r the gap between the device's bounding disc and the obstacle's.
+/// with r the gap between the device's bounding disc and the obstacle's;
+/// its longitudinal component is scaled by
+/// [`longitudinal_share`](Self::longitudinal_share). Also holds the
+/// proximity ramp of the robustness term's uncertainty `σ²(t_k)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InteractionConfig {
-    /// Bound ᾱ of the specific force, m/s².
+    /// Bound ᾱ of the specific force, m/s². Default 0.1 (was 0.5): the
+    /// force is on for every pass at the clearances the corridors allow
+    /// (a bollard passed with a 0.25 m gap gets half of ᾱ), and with 0.5
+    /// its lateral push made the walker weave: `jerk_lat` median 0.057 m/s³
+    /// on campus_walkway (the baseline's 0.053) and `jerk_jump_mean` 0.011
+    /// on junction_turn (the baseline's 0.0042), against 0.024 and 0.0037
+    /// with 0.1; it widens the clearances (0.37 m vs 0.23 m on campus).
     pub alpha_max: f64,
     /// Gap at which the force is half its bound, m.
     pub r0: f64,
@@ -32,18 +41,51 @@ pub struct InteractionConfig {
     pub closing_gain: f64,
     /// Obstacles farther than this are ignored, m.
     pub radius: f64,
+    /// Gap `r_u` between the device's expected position and a moving
+    /// agent's predicted one at which the agent's prediction uncertainty
+    /// counts half in `σ²(t_k)` of the robustness term, m: `σ²(t_k) =
+    /// (σ0 + σ̇ t_k)² · max_j σ((r_u − gap_jk)/σ_u)`. Default 1 (not tuned):
+    /// an agent counts once
+    /// its disc comes within about a metre of the device's, a little beyond
+    /// the interaction's `r0`.
+    pub uncertainty_r0: f64,
+    /// Width of that logistic ramp, m. Default 0.25 (as `sigma_r`).
+    pub uncertainty_sigma_r: f64,
+    /// Share `∈ [0, 1]` of the force's longitudinal component that acts
+    /// (1: eq. (int_main) as written; 0: the force only steers). Default 0:
+    /// the longitudinal part brakes toward every obstacle ahead and pushes
+    /// past it, though the candidates' collision check already keeps the
+    /// gap; slowing near agents is the robustness term's job. With 1 the
+    /// walker's speed swung 0.75–0.95 m/s around each bollard (ᾱ = 0.5) and
+    /// even with ᾱ = 0.1 the `jerk_long` median on campus_walkway was
+    /// 0.0042 m/s³ (0.00002 with 0; the baseline's 0.0004).
+    pub longitudinal_share: f64,
 }
 
 impl Default for InteractionConfig {
     fn default() -> Self {
         Self {
-            alpha_max: 0.5,
+            alpha_max: 0.1,
             r0: 0.8,
             sigma_r: 0.25,
             closing_gain: 0.5,
             radius: 8.0,
+            uncertainty_r0: 1.0,
+            uncertainty_sigma_r: 0.25,
+            longitudinal_share: 0.0,
         }
     }
+}
+
+/// Weight `w ∈ (0, 1)` of an agent's prediction uncertainty at one step:
+/// the logistic `σ((r_u − gap)/σ_u)` of the gap between the device's
+/// bounding disc at its expected position and the agent's at its predicted
+/// one. The robustness term uses `σ²(t_k) = (σ0 + σ̇ t_k)² · max_j w_jk`
+/// (ALGORITHM.md §3: the prediction covariance of *nearby* agents), so an
+/// agent that stays metres away does not slow the device down.
+#[must_use]
+pub(crate) fn uncertainty_weight(gap: f64, r0: f64, sigma_r: f64) -> f64 {
+    1.0 / (1.0 + ((gap - r0) / sigma_r.max(1e-6)).exp())
 }
 
 /// An obstacle seen in the Frenet frame at one grid step.
@@ -58,6 +100,13 @@ struct FrenetObstacle {
 /// The world as the momentum objective sees it (ALGORITHM.md §3).
 struct WorldEnv<'a> {
     world: &'a World,
+    /// Arc length at the cycle's start, m (where `β` is read).
+    s0: f64,
+    /// `d_c = 0` (the reference path) instead of the corridor centre.
+    centre_on_reference: bool,
+    /// Offset of the corridor cue's minimum from the lateral origin: the
+    /// regulation's free nominal offset `d_nom − d_o` (0 without regulation).
+    centre_offset: f64,
     v_nom: f64,
     gamma: f64,
     clearance: f64,
@@ -68,12 +117,27 @@ struct WorldEnv<'a> {
 }
 
 impl Environment for WorldEnv<'_> {
-    fn v_des(&self, s: f64) -> f64 {
-        (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(s))).max(0.0)
+    /// `v_des(β(s0))`: the pace of the surface under the device at the
+    /// cycle's start, for every step, the same `v_des` the regulation's
+    /// nominal motion ramps toward. With `β` at each iterate's own `s`, the
+    /// cue and the lattice reference disagreed whenever a surface change
+    /// entered the horizon: the selection dipped early, recovered and
+    /// dipped again (campus_walkway, speed-bump zone): executed `jerk_long`
+    /// median 0.0009 and IQR 0.033 m/s³, against 0.0001 and 0.0094 with
+    /// the pace at `s0` (measured with `lambda_j` 0.2 and `w_terminal` 10,
+    /// the other weights as the defaults). The device then slows on the
+    /// rough surface rather than before it.
+    fn v_des(&self, _s: f64) -> f64 {
+        (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(self.s0))).max(0.0)
     }
 
     fn d_centre(&self, s: f64) -> f64 {
-        self.world.corridor.centre(s)
+        let origin = if self.centre_on_reference {
+            0.0
+        } else {
+            self.world.corridor.centre(s)
+        };
+        origin + self.centre_offset
     }
 
     fn d_bounds(&self, s: f64) -> (f64, f64) {
@@ -105,12 +169,13 @@ impl Environment for WorldEnv<'_> {
             f[1] += a * n[1];
         }
         let norm = f[0].hypot(f[1]);
-        if norm > c.alpha_max {
+        let f = if norm > c.alpha_max {
             let k = c.alpha_max / norm;
             [f[0] * k, f[1] * k]
         } else {
             f
-        }
+        };
+        [c.longitudinal_share * f[0], f[1]]
     }
 
     fn sigma2(&self, k: usize) -> f64 {
@@ -131,12 +196,31 @@ pub(crate) struct Proposed {
     sigma2: Vec<f64>,
     shared: Option<SharedInputs>,
     v_nom: f64,
+    /// The lateral origin is the reference path (`d = 0`), not the corridor
+    /// centre: for the lattice ([`LateralOrigin`]) and the corridor cue alike.
+    centre_on_reference: bool,
+    /// `d_nom − d_o` of the last regulation (ALGORITHM.md §2b item 1): where
+    /// the corridor cue pulls. 0 when the method does not regulate.
+    centre_offset: f64,
+    extents: Vec<Extent>,
+    /// Arc length at the start of the last refinement, m.
+    s0: f64,
 }
 
 impl Proposed {
-    pub(crate) fn new(config: &PlannerConfig, _device: &DeviceModel) -> Result<Self, PlannerError> {
+    pub(crate) fn new(config: &PlannerConfig, device: &DeviceModel) -> Result<Self, PlannerError> {
+        let mut regulation = config.regulation.clone();
+        if regulation.lateral_origin == LateralOrigin::Auto {
+            regulation.lateral_origin = match device.kind {
+                DeviceKind::Vehicle => LateralOrigin::Reference,
+                _ => LateralOrigin::CorridorCentre,
+            };
+        }
         Ok(Self {
-            regulator: Regulator::new(config.regulation.clone())?,
+            centre_on_reference: regulation.lateral_origin == LateralOrigin::Reference,
+            centre_offset: 0.0,
+            s0: 0.0,
+            regulator: Regulator::new(regulation)?,
             refiner: Refiner::new(config.momentum.clone())?,
             targets: Vec::new(),
             eta_ref: Vec::new(),
@@ -147,6 +231,7 @@ impl Proposed {
             sigma2: Vec::new(),
             shared: None,
             v_nom: 0.0,
+            extents: Vec::new(),
         })
     }
 
@@ -188,16 +273,25 @@ impl Proposed {
         let t0 = state.t;
         let horizon = cfg.sampling.horizon;
         let clearance = device.half_width() + margin;
+        // every obstacle's extent in the path frame at four instants of
+        // the horizon: the nominal path at offset d is blocked when it
+        // overlaps one (ALGORITHM.md §2b item 1, "collision-free with the
+        // safety margin")
+        self.extents.clear();
+        for o in &world.obstacles {
+            for i in 0..=3 {
+                let t = t0 + horizon * f64::from(i) / 3.0;
+                if let Some(st) = o.state_at(t) {
+                    self.extents
+                        .push(path_extent(world, o, &st, start.s, clearance));
+                }
+            }
+        }
+        let extents = &self.extents;
         let free = |d: f64, s_from: f64, s_to: f64| {
-            world.obstacles.iter().all(|o| {
-                (0..=3).all(|i| {
-                    let t = t0 + horizon * f64::from(i) / 3.0;
-                    let Some(st) = o.state_at(t) else { return true };
-                    let pr = world.reference.project(st.pose.x, st.pose.y, Some(start.s));
-                    let r = o.bounding_radius();
-                    pr.s < s_from - r || pr.s > s_to + r || (pr.d - d).abs() > r + clearance
-                })
-            })
+            extents
+                .iter()
+                .all(|e| e.s[1] < s_from || e.s[0] > s_to || d < e.d[0] || d > e.d[1])
         };
         let prev = previous_plan(&mut self.prev, previous, t0);
         let input = CycleInput {
@@ -215,61 +309,89 @@ impl Proposed {
             corridor: &world.corridor,
         };
         let cluster = self.regulator.regulate(&input, &free);
+        self.centre_offset = cluster
+            .horizons
+            .iter()
+            .max_by(|a, b| a.t_end.total_cmp(&b.t_end))
+            .filter(|h| h.nominal_free)
+            .map_or(0.0, |h| h.nominal.d - h.d_c);
         specs.extend_from_slice(&cluster.specs);
         r_ep.extend_from_slice(&cluster.r_ep);
         self.eta_ref.extend_from_slice(&cluster.eta_ref);
         cluster.counts.impossible_speed
     }
 
+    /// The obstacles in the Frenet frame per grid step (for `F_int`) and
+    /// the shared uncertainty `σ²(t_k)` of the robustness term: the
+    /// prediction variance of the moving agents, each weighted by how near
+    /// it comes to the device's expected position at that step (the previous
+    /// plan, continued at constant velocity; without one, constant velocity
+    /// from `ξ0`), see [`uncertainty_weight`].
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one cycle's inputs, passed through"
+    )]
     fn build_environment(
         &mut self,
         state: &PlanningState,
         world: &World,
         cfg: &PlannerConfig,
         samples: usize,
-        s0: f64,
+        start: &FrenetStart,
+        previous: Option<&Plan>,
+        device_radius: f64,
     ) {
         let ic = cfg.interaction;
         self.obstacles.resize_with(samples, Vec::new);
         self.sigma2.clear();
         let dt = cfg.sampling.dt;
         let c = &state.cartesian;
-        let mut agents_near = false;
+        let p = &cfg.prediction;
+        let previous = previous.filter(|p| p.status == PlanStatus::Ok);
         for k in 0..samples {
             let list = &mut self.obstacles[k];
             list.clear();
             let t = state.t + k as f64 * dt;
+            let expected = match previous.and_then(|p| p.trajectory.last().map(|l| (p, l))) {
+                Some((_, last)) if t > last.t => {
+                    let extra = t - last.t;
+                    [last.s + last.s_d * extra, last.d + last.d_d * extra]
+                }
+                Some((p, _)) => p.sample_at(t).map_or([start.s, start.d], |q| [q.s, q.d]),
+                None => [start.s + start.s_d * k as f64 * dt, start.d],
+            };
+            let mut near = 0.0_f64;
             for o in &world.obstacles {
                 let Some(st) = o.state_at(t) else { continue };
                 if (st.pose.x - c.x).hypot(st.pose.y - c.y) > ic.radius + o.bounding_radius() {
                     continue;
                 }
-                let pr = world.reference.project(st.pose.x, st.pose.y, Some(s0));
+                let pr = world.reference.project(st.pose.x, st.pose.y, Some(start.s));
                 let th = world.reference.eval(pr.s).theta;
                 let (sn, cs) = th.sin_cos();
                 let v = [
                     st.velocity[0] * cs + st.velocity[1] * sn,
                     -st.velocity[0] * sn + st.velocity[1] * cs,
                 ];
+                let radius = o.bounding_radius();
                 if !o.is_static() {
-                    agents_near = true;
+                    let gap =
+                        (pr.s - expected[0]).hypot(pr.d - expected[1]) - radius - device_radius;
+                    near = near.max(uncertainty_weight(
+                        gap,
+                        ic.uncertainty_r0,
+                        ic.uncertainty_sigma_r,
+                    ));
                 }
                 list.push(FrenetObstacle {
                     s: pr.s,
                     d: pr.d,
                     v,
-                    radius: o.bounding_radius(),
+                    radius,
                 });
             }
-        }
-        let p = &cfg.prediction;
-        for k in 0..samples {
-            let sigma = if agents_near {
-                p.sigma0 + p.sigma_rate * k as f64 * dt
-            } else {
-                0.0
-            };
-            self.sigma2.push(sigma * sigma);
+            let sigma = p.sigma0 + p.sigma_rate * k as f64 * dt;
+            self.sigma2.push(sigma * sigma * near);
         }
     }
 
@@ -310,8 +432,17 @@ impl Proposed {
         let Ok(shared) = SharedInputs::new(xi0, v_bar, device.total_mass()) else {
             return;
         };
-        self.build_environment(state, world, cfg, samples, start.s);
+        self.build_environment(
+            state,
+            world,
+            cfg,
+            samples,
+            start,
+            previous,
+            device.bounding_radius(),
+        );
         self.v_nom = state.desired_speed;
+        self.s0 = start.s;
         self.targets.clear();
         for c in 0..batch.len() {
             let own = TerminalTarget::from_row(batch, c, [0.0; 4]);
@@ -320,7 +451,10 @@ impl Proposed {
         }
         let env = WorldEnv {
             world,
+            centre_on_reference: self.centre_on_reference,
+            centre_offset: self.centre_offset,
             v_nom: self.v_nom,
+            s0: self.s0,
             gamma: cfg.surface_gamma,
             clearance: device.half_width() + cfg.feasibility.safety_margin,
             device_radius: device.bounding_radius(),
@@ -377,7 +511,10 @@ impl Proposed {
         };
         let env = WorldEnv {
             world,
+            centre_on_reference: self.centre_on_reference,
+            centre_offset: self.centre_offset,
             v_nom: self.v_nom,
+            s0: self.s0,
             gamma: cfg.surface_gamma,
             clearance: device.half_width() + cfg.feasibility.safety_margin,
             device_radius: device.bounding_radius(),
@@ -414,6 +551,52 @@ impl Proposed {
             iterations,
             applied,
         }
+    }
+}
+
+/// An obstacle's footprint at one instant in the path frame around its
+/// projection: `s ∈ [s[0], s[1]]`, and the lateral band `[d[0], d[1]]` that
+/// the device centre must avoid (the footprint widened by the clearance).
+#[derive(Debug, Clone, Copy)]
+struct Extent {
+    s: [f64; 2],
+    d: [f64; 2],
+}
+
+/// The extent of obstacle `o` in state `st`: its shapes rotated into the
+/// path frame at its projection (exact for circles, vertices otherwise), so
+/// a car in the next lane (bounding disc 2.4 m, half-width 0.8 m) does not
+/// block the whole lane.
+fn path_extent(
+    world: &World,
+    o: &amble_world::Obstacle,
+    st: &amble_world::ObstacleState,
+    s_hint: f64,
+    clearance: f64,
+) -> Extent {
+    let pr = world.reference.project(st.pose.x, st.pose.y, Some(s_hint));
+    let rel = st.pose.theta - world.reference.eval(pr.s).theta;
+    let (sn, cs) = rel.sin_cos();
+    let mut s = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut d = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut add = |p: [f64; 2], r: f64| {
+        let (ps, pd) = (p[0] * cs - p[1] * sn, p[0] * sn + p[1] * cs);
+        s = [s[0].min(ps - r), s[1].max(ps + r)];
+        d = [d[0].min(pd - r), d[1].max(pd + r)];
+    };
+    for shape in &o.shapes {
+        match shape {
+            amble_world::Shape::Circle { radius, center } => add(*center, *radius),
+            other => other.vertices().into_iter().for_each(|v| add(v, 0.0)),
+        }
+    }
+    if !(s[0] <= s[1] && d[0] <= d[1]) {
+        let r = o.bounding_radius();
+        (s, d) = ([-r, r], [-r, r]);
+    }
+    Extent {
+        s: [pr.s + s[0], pr.s + s[1]],
+        d: [pr.d + d[0] - clearance, pr.d + d[1] + clearance],
     }
 }
 
@@ -476,5 +659,83 @@ fn copy_row(from: &CandidateBatch, c: usize, to: &mut CandidateBatch) {
     ];
     for (dst, s) in to.per_sample_mut().into_iter().zip(src) {
         dst.copy_from_slice(&s[r.clone()]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_path::ReferencePath;
+    use amble_world::{Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile};
+    use std::f64::consts::FRAC_PI_2;
+
+    fn straight_world(obstacles: Vec<Obstacle>) -> World {
+        World {
+            name: "straight".into(),
+            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
+            corridor: Corridor::constant(-1.1, 1.1).unwrap(),
+            obstacles,
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        }
+    }
+
+    fn car_at(x: f64, y: f64, theta: f64) -> Obstacle {
+        Obstacle {
+            id: 7,
+            kind: ObstacleKind::Static,
+            label: "car".into(),
+            shapes: vec![Shape::Rectangle {
+                length: 4.5,
+                width: 1.6,
+                center: [0.0, 0.0],
+                orientation: 0.0,
+            }],
+            motion: Motion::Static(Pose { x, y, theta }),
+        }
+    }
+
+    #[test]
+    fn uncertainty_weight_is_a_falling_ramp_half_at_r0() {
+        assert!((uncertainty_weight(1.0, 1.0, 0.25) - 0.5).abs() < 1e-12);
+        assert!(uncertainty_weight(-1.0, 1.0, 0.25) > 0.99);
+        assert!(uncertainty_weight(4.0, 1.0, 0.25) < 1e-5);
+        let mut last = 1.0;
+        for k in 0..40 {
+            let w = uncertainty_weight(-1.0 + 0.1 * f64::from(k), 1.0, 0.25);
+            assert!(w < last && w > 0.0);
+            last = w;
+        }
+    }
+
+    #[test]
+    fn path_extent_uses_the_footprint_not_the_bounding_disc() {
+        let world = straight_world(vec![car_at(10.0, 3.5, 0.0), car_at(20.0, 0.0, FRAC_PI_2)]);
+        let extent = |i: usize| {
+            let o = &world.obstacles[i];
+            let st = o.state_at(0.0).unwrap();
+            path_extent(&world, o, &st, 0.0, 0.5)
+        };
+        // aligned with the path: 4.5 m long, 1.6 m wide, widened by 0.5 m
+        let e = extent(0);
+        assert!(
+            (e.s[0] - 7.75).abs() < 1e-9 && (e.s[1] - 12.25).abs() < 1e-9,
+            "{e:?}"
+        );
+        assert!(
+            (e.d[0] - 2.2).abs() < 1e-9 && (e.d[1] - 4.8).abs() < 1e-9,
+            "{e:?}"
+        );
+        // across the path: the long side is lateral
+        let e = extent(1);
+        assert!(
+            (e.s[0] - 19.2).abs() < 1e-9 && (e.s[1] - 20.8).abs() < 1e-9,
+            "{e:?}"
+        );
+        assert!(
+            (e.d[0] + 2.75).abs() < 1e-9 && (e.d[1] - 2.75).abs() < 1e-9,
+            "{e:?}"
+        );
     }
 }
