@@ -121,15 +121,33 @@ fn hull_report(points: &[[f64; 2]]) -> (Option<Vec<[f64; 2]>>, usize, f64) {
     if n < 3 {
         return (None, n, 0.0);
     }
+    // A hull inside a bounding box smaller than MIN_AREA is degenerate
+    // anyway; parry's hull indexes out of bounds on such (near-collinear,
+    // subnormal) input, found by `hull_never_panics_on_any_floats`.
+    let (lo, hi) = distinct.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    );
+    if (hi[0] - lo[0]) * (hi[1] - lo[1]) < MIN_AREA {
+        return (None, n, 0.0);
+    }
     // parry's hull asserts at least two distinct finite points: ensured above.
     let vectors: Vec<Vector> = distinct.iter().map(|&[x, y]| Vector::new(x, y)).collect();
     // The hull is used as parry returns it: `ConvexPolygon::from_convex_polyline`
     // would also drop nearly collinear vertices (normals within √ε), which
     // can leave input points up to ~0.1 mm outside.
-    let hull: Vec<[f64; 2]> = parry2d_f64::transformation::convex_hull(&vectors)
-        .iter()
-        .map(|v| [v.x, v.y])
-        .collect();
+    // Other degenerate sets (collinear along a diagonal) may still trip it:
+    // a panic there is a refused footprint, never a crash of the loader.
+    let Ok(raw) = std::panic::catch_unwind(|| parry2d_f64::transformation::convex_hull(&vectors))
+    else {
+        return (None, n, 0.0);
+    };
+    let hull: Vec<[f64; 2]> = raw.iter().map(|v| [v.x, v.y]).collect();
     let a = area(&hull);
     if all_finite && hull.len() >= 3 && a >= MIN_AREA {
         (Some(hull), n, a)
