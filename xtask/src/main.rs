@@ -1,5 +1,6 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | bench | ci`.
 
+mod bench;
 mod experiments;
 mod inspect;
 
@@ -62,6 +63,8 @@ enum Command {
     },
     /// Experiments 1–3 of the paper on a set of scenarios: result files, figures, report.md.
     Experiments(experiments::Args),
+    /// Criterion benches and the cycle-time sweep into bench.json (docs/PERFORMANCE.md).
+    Bench(bench::Args),
     /// Run what CI runs (.ci/run).
     Ci,
 }
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
             out,
         ),
         Command::Experiments(args) => experiments::run(&args),
+        Command::Bench(args) => bench::run(&args, &root()),
         Command::Ci => ci(),
     };
     match result {

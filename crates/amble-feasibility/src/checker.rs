@@ -272,9 +272,10 @@ impl Checker {
 
     /// Corridor check at every grid sample of candidate `c`: each footprint
     /// vertex `(bx, by)` must satisfy `right(s_v) + m ≤ d_v ≤ left(s_v) − m`
-    /// (crate docs). A sample whose footprint disc (radius = bounding
-    /// radius) is inside the tightest bounds over `s ± radius` passes
-    /// without evaluating the reference path.
+    /// (crate docs), the footprint turned by the sample's heading offset
+    /// `θ − θr` (from the conversion). A sample whose footprint disc
+    /// (radius = bounding radius) is inside the tightest bounds over
+    /// `s ± radius` passes without turning the footprint.
     fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
         let m = self.footprint.margin();
         let radius = self.footprint.bounding_radius();
@@ -284,8 +285,7 @@ impl Checker {
             if le(right + m, d - radius) && le(d + radius, left - m) {
                 return false;
             }
-            let ref_theta = world.reference.eval(s).theta;
-            let (sn, cs) = (b.theta[i] - ref_theta).sin_cos();
+            let (sn, cs) = b.heading_offset[i].sin_cos();
             self.footprint.vertices().iter().any(|v| {
                 let d_v = d + v[0] * sn + v[1] * cs;
                 let s_v = s + v[0] * cs - v[1] * sn;

@@ -360,6 +360,8 @@ impl CollisionWorld {
         self.dt_sub = grid.dt / self.substeps as f64;
         self.instants = grid.steps * self.substeps + 1;
         self.placed.clear();
+        // every part at every instant at most: no warm build grows it
+        self.placed.reserve(self.instants * self.parts.len());
         self.instant_start.clear();
         self.instant_start.push(0);
         self.instant_box.clear();
@@ -434,7 +436,14 @@ impl CollisionWorld {
         let nc = self.cells.count();
         let cells = self.cells;
         self.cell_start.clear();
-        self.cell_start.resize(self.instants * nc + 1, 0);
+        let needed = self.instants * nc + 1;
+        // the region, and so the cell count, varies from cycle to cycle:
+        // reserve headroom so that a slightly larger one does not allocate
+        if self.cell_start.capacity() < needed {
+            self.cell_start.reserve(2 * needed);
+            self.cursor.reserve(2 * needed);
+        }
+        self.cell_start.resize(needed, 0);
         for j in 0..self.instants {
             let range = self.instant_start[j] as usize..self.instant_start[j + 1] as usize;
             for p in &mut self.placed[range] {
@@ -456,8 +465,13 @@ impl CollisionWorld {
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.cell_start);
         self.items.clear();
-        self.items
-            .resize(*self.cell_start.last().unwrap_or(&0) as usize, 0);
+        let needed = *self.cell_start.last().unwrap_or(&0) as usize;
+        // headroom, so that a part spanning a few more cells next cycle
+        // does not grow the buffer
+        if self.items.capacity() < needed {
+            self.items.reserve(2 * needed);
+        }
+        self.items.resize(needed, 0);
         for j in 0..self.instants {
             for p in self.instant_start[j]..self.instant_start[j + 1] {
                 let [x0, y0, x1, y1] = self.placed[p as usize].cells.map(usize::from);

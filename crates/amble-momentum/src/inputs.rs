@@ -34,6 +34,30 @@ impl SharedInputs {
     /// [`Error::InvalidMass`], [`Error::NonFinite`] for a NaN or infinite
     /// state or velocity, [`Error::ShapeMismatch`] for fewer than 2 samples.
     pub fn new(xi0: FrenetState, v_bar: Vec<[f64; 2]>, mass: f64) -> Result<Self> {
+        Self::check(&xi0, &v_bar, mass)?;
+        Ok(Self { xi0, v_bar, mass })
+    }
+
+    /// [`new`](Self::new) in place: the same checks, `v_bar` refilled from
+    /// `v_bar` into the existing buffer (no allocation once it has held as
+    /// many samples). On an error `self` holds the rejected values.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn reset(
+        &mut self,
+        xi0: FrenetState,
+        v_bar: impl IntoIterator<Item = [f64; 2]>,
+        mass: f64,
+    ) -> Result<()> {
+        self.xi0 = xi0;
+        self.mass = mass;
+        self.v_bar.clear();
+        self.v_bar.extend(v_bar);
+        Self::check(&self.xi0, &self.v_bar, mass)
+    }
+
+    fn check(xi0: &FrenetState, v_bar: &[[f64; 2]], mass: f64) -> Result<()> {
         if !(mass.is_finite() && mass > 0.0) {
             return Err(Error::InvalidMass { value: mass });
         }
@@ -62,7 +86,7 @@ impl SharedInputs {
                 value: *v,
             });
         }
-        Ok(Self { xi0, v_bar, mass })
+        Ok(())
     }
 
     /// The first cycle (or after an emergency): `v̄_k` = the current velocity.

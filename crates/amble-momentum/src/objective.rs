@@ -121,12 +121,12 @@ fn potential_grad(k: f64, f: f64, e: f64) -> f64 {
 
 /// Quadratic model of `J` at an iterate, per axis `½ XᵀQX + qᵀX + ½ R‖U‖²`,
 /// plus the shared pieces of one cycle.
-pub(crate) struct Problem<'a> {
+pub(crate) struct Problem<'a, E: Environment + ?Sized> {
     pub w: Weights,
     pub dt: f64,
     pub shared: &'a SharedInputs,
     pub sigma2: &'a [f64],
-    pub env: &'a dyn Environment,
+    pub env: &'a E,
 }
 
 /// The diagonal Hessian of the quadratic model: `qs`, `qd` per axis over the
@@ -139,15 +139,29 @@ pub(crate) struct Hessian {
     pub r: f64,
 }
 
-impl Problem<'_> {
+impl<E: Environment + ?Sized> Problem<'_, E> {
     pub(crate) fn steps(&self) -> usize {
         self.sigma2.len() - 1
     }
 
     pub(crate) fn hessian(&self) -> Hessian {
+        let mut h = Hessian {
+            qs: Vec::new(),
+            qd: Vec::new(),
+            r: 0.0,
+        };
+        self.hessian_into(&mut h);
+        h
+    }
+
+    /// [`hessian`](Self::hessian) into `h`'s buffers.
+    pub(crate) fn hessian_into(&self, h: &mut Hessian) {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
-        let mut qs = vec![0.0; 3 * (n + 1)];
-        let mut qd = vec![0.0; 3 * (n + 1)];
+        let Hessian { qs, qd, r } = h;
+        qs.clear();
+        qs.resize(3 * (n + 1), 0.0);
+        qd.clear();
+        qd.resize(3 * (n + 1), 0.0);
         let kv = if active(w.k_v, w.f_s) { w.k_v } else { 0.0 };
         let kd = if active(w.k_d, w.f_d) { w.k_d } else { 0.0 };
         for k in 1..=n {
@@ -166,11 +180,7 @@ impl Problem<'_> {
         qs[i + 2] += 2.0 * (w.lam_ep * w.w_ep2[1] + w.eta);
         qd[i + 1] += 2.0 * (w.lam_ep * w.w_ep2[2] + w.eta);
         qd[i + 2] += 2.0 * (w.lam_ep * w.w_ep2[3] + w.eta);
-        Hessian {
-            qs,
-            qd,
-            r: dt * 2.0 * w.lam_j,
-        }
+        *r = dt * 2.0 * w.lam_j;
     }
 
     /// The linear term `q` of the quadratic model at the iterate `(xs, xd)`:

@@ -144,13 +144,13 @@ impl Refiner {
     /// [`Error::ShapeMismatch`], [`Error::InvalidGrid`],
     /// [`Error::InvalidParameter`] (a NaN or negative limit),
     /// [`Error::NonFinite`] (`σ²`).
-    pub fn polish(
+    pub fn polish<E: Environment + ?Sized>(
         &mut self,
         batch: &mut CandidateBatch,
         c: usize,
         target: &TerminalTarget,
         shared: &SharedInputs,
-        env: &dyn Environment,
+        env: &E,
         limits: &PolishLimits,
     ) -> Result<PolishResult> {
         let n1 = check_batch(batch, shared)?;
@@ -247,8 +247,8 @@ impl Refiner {
 
 /// One QP linearised at `iterate`; returns the status, the iterations and,
 /// if solved, the jerks.
-fn solve_qp(
-    problem: &Problem<'_>,
+fn solve_qp<E: Environment + ?Sized>(
+    problem: &Problem<'_, E>,
     target: &TerminalTarget,
     ps: &[f64],
     pd: &[f64],

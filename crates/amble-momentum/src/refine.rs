@@ -4,7 +4,7 @@
 //! relinearisation passes.
 
 use amble_sampling::{CandidateBatch, LateralMode};
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::MemStack;
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
@@ -59,6 +59,15 @@ struct Scratch {
     xd: Mat<f64>,
     us: Mat<f64>,
     ud: Mat<f64>,
+    /// `σ²_k` of the current solve.
+    sigma2: Vec<f64>,
+    /// Free responses `F ξ_0` and one column's linear term, per axis.
+    fs: Vec<f64>,
+    fd: Vec<f64>,
+    b_s: Vec<f64>,
+    b_d: Vec<f64>,
+    /// faer's Cholesky workspace.
+    chol: Vec<std::mem::MaybeUninit<u8>>,
 }
 
 /// The sampled polynomials' positions of the last refined batch, kept for
@@ -82,6 +91,12 @@ impl Default for Scratch {
             xd: z(),
             us: z(),
             ud: z(),
+            sigma2: Vec::new(),
+            fs: Vec::new(),
+            fd: Vec::new(),
+            b_s: Vec::new(),
+            b_d: Vec::new(),
+            chol: Vec::new(),
         }
     }
 }
@@ -96,6 +111,13 @@ impl Sampled {
             self.d.resize(candidates * samples, 0.0);
             self.d_p.resize(candidates * samples, 0.0);
             self.d_pp.resize(candidates * samples, 0.0);
+        }
+    }
+
+    fn reserve(&mut self, candidates: usize, samples: usize) {
+        self.valid.reserve(candidates);
+        for v in [&mut self.s, &mut self.d, &mut self.d_p, &mut self.d_pp] {
+            v.reserve(candidates * samples);
         }
     }
 
@@ -193,12 +215,12 @@ impl Refiner {
     /// targets and `shared` disagree; [`Error::NonFinite`] for a NaN or
     /// negative `σ²`; [`Error::NotPositiveDefinite`] if the factorisation
     /// fails.
-    pub fn refine_batch(
+    pub fn refine_batch<E: Environment + ?Sized>(
         &mut self,
         batch: &mut CandidateBatch,
         targets: &[TerminalTarget],
         shared: &SharedInputs,
-        env: &dyn Environment,
+        env: &E,
     ) -> Result<RefineStats> {
         if targets.len() != batch.len() {
             return Err(Error::ShapeMismatch {
@@ -207,12 +229,37 @@ impl Refiner {
                 found: targets.len(),
             });
         }
-        let (refactored, terms) = self.solve(batch, 0, targets, shared, env)?;
+        let mut terms = Vec::new();
+        let refactored = self.solve(batch, 0, targets, shared, env, &mut terms)?;
         Ok(RefineStats {
             refactored,
             passes: self.config.passes,
             terms,
         })
+    }
+
+    /// [`refine_batch`](Self::refine_batch) with the terms written into
+    /// `terms` (cleared first), so that a warm cycle allocates nothing;
+    /// returns whether the Hessian was refactored.
+    ///
+    /// # Errors
+    /// As [`refine_batch`](Self::refine_batch).
+    pub fn refine_batch_into<E: Environment + ?Sized>(
+        &mut self,
+        batch: &mut CandidateBatch,
+        targets: &[TerminalTarget],
+        shared: &SharedInputs,
+        env: &E,
+        terms: &mut Vec<ObjectiveTerms>,
+    ) -> Result<bool> {
+        if targets.len() != batch.len() {
+            return Err(Error::ShapeMismatch {
+                what: "targets",
+                expected: batch.len(),
+                found: targets.len(),
+            });
+        }
+        self.solve(batch, 0, targets, shared, env, terms)
     }
 
     /// The same problem for candidate `c` alone (a one-column solve with the
@@ -222,13 +269,13 @@ impl Refiner {
     /// # Errors
     /// As [`refine_batch`](Self::refine_batch), and
     /// [`Error::NoSuchCandidate`].
-    pub fn refine_one(
+    pub fn refine_one<E: Environment + ?Sized>(
         &mut self,
         batch: &mut CandidateBatch,
         c: usize,
         target: &TerminalTarget,
         shared: &SharedInputs,
-        env: &dyn Environment,
+        env: &E,
     ) -> Result<ObjectiveTerms> {
         if c >= batch.len() {
             return Err(Error::NoSuchCandidate {
@@ -236,7 +283,15 @@ impl Refiner {
                 len: batch.len(),
             });
         }
-        let (_, terms) = self.solve(batch, c, std::slice::from_ref(target), shared, env)?;
+        let mut terms = Vec::with_capacity(1);
+        self.solve(
+            batch,
+            c,
+            std::slice::from_ref(target),
+            shared,
+            env,
+            &mut terms,
+        )?;
         Ok(terms[0])
     }
 
@@ -247,13 +302,13 @@ impl Refiner {
     /// # Errors
     /// [`Error::ShapeMismatch`] if the lengths of `traj`, `sampled` and
     /// `shared.v_bar()` differ; [`Error::NonFinite`] for a bad `σ²`.
-    pub fn objective(
+    pub fn objective<E: Environment + ?Sized>(
         &self,
         traj: &Trajectory,
         sampled: &Trajectory,
         target: &TerminalTarget,
         shared: &SharedInputs,
-        env: &dyn Environment,
+        env: &E,
     ) -> Result<ObjectiveTerms> {
         let sigma2 = check_trajectories(traj, sampled, shared, env)?;
         let p = Problem {
@@ -279,13 +334,13 @@ impl Refiner {
     ///
     /// # Errors
     /// As [`objective`](Self::objective).
-    pub fn gradient(
+    pub fn gradient<E: Environment + ?Sized>(
         &self,
         traj: &Trajectory,
         sampled: &Trajectory,
         target: &TerminalTarget,
         shared: &SharedInputs,
-        env: &dyn Environment,
+        env: &E,
     ) -> Result<Vec<[f64; 2]>> {
         let sigma2 = check_trajectories(traj, sampled, shared, env)?;
         let p = Problem {
@@ -308,27 +363,50 @@ impl Refiner {
     }
 
     /// Refines candidates `first .. first + targets.len()` as the columns of
-    /// one solve.
-    fn solve(
+    /// one solve, their terms into `terms` (cleared first); returns whether
+    /// the Hessian was refactored.
+    fn solve<E: Environment + ?Sized>(
         &mut self,
         batch: &mut CandidateBatch,
         first: usize,
         targets: &[TerminalTarget],
         shared: &SharedInputs,
-        env: &dyn Environment,
-    ) -> Result<(bool, Vec<ObjectiveTerms>)> {
+        env: &E,
+        terms: &mut Vec<ObjectiveTerms>,
+    ) -> Result<bool> {
+        terms.clear();
         let n1 = check_batch(batch, shared)?;
+        let dt = batch.dt;
+        let mut sigma2 = std::mem::take(&mut self.scratch.sigma2);
+        let checked = sigma2_profile(env, n1, &mut sigma2);
+        let result = checked.and_then(|()| {
+            let problem = Problem {
+                w: Weights::new(&self.config, shared.mass()),
+                dt,
+                shared,
+                sigma2: &sigma2,
+                env,
+            };
+            self.solve_with(&problem, batch, first, targets, shared, terms)
+        });
+        self.scratch.sigma2 = sigma2;
+        result
+    }
+
+    /// [`solve`](Self::solve) once `σ²` is known.
+    fn solve_with<E: Environment + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, E>,
+        batch: &mut CandidateBatch,
+        first: usize,
+        targets: &[TerminalTarget],
+        shared: &SharedInputs,
+        terms: &mut Vec<ObjectiveTerms>,
+    ) -> Result<bool> {
+        let n1 = problem.sigma2.len();
         let n = n1 - 1;
         let dt = batch.dt;
-        let sigma2 = sigma2_profile(env, n1)?;
-        let problem = Problem {
-            w: Weights::new(&self.config, shared.mass()),
-            dt,
-            shared,
-            sigma2: &sigma2,
-            env,
-        };
-        let refactored = self.ensure_factor(&problem, n1)?;
+        let refactored = self.ensure_factor(problem, n1)?;
         let Self {
             config,
             factor,
@@ -340,7 +418,7 @@ impl Refiner {
         };
         let count = targets.len();
         if count == 0 {
-            return Ok((refactored, Vec::new()));
+            return Ok(refactored);
         }
         let rows = 3 * n1;
         for m in [&mut scratch.xs, &mut scratch.xd] {
@@ -368,29 +446,32 @@ impl Refiner {
 
         // Shared free response F ξ_0 per axis.
         let (x0s, x0d) = shared.x0_axes();
-        let free = |x0: &[f64; 3]| -> Vec<f64> {
-            (0..rows)
-                .map(|i| (0..3).map(|c| fac.cond.f[(i, c)] * x0[c]).sum())
-                .collect()
+        let free = |x0: &[f64; 3], out: &mut Vec<f64>| {
+            out.clear();
+            out.extend((0..rows).map(|i| (0..3).map(|c| fac.cond.f[(i, c)] * x0[c]).sum::<f64>()));
         };
-        let (fs, fd) = (free(&x0s), free(&x0d));
+        free(&x0s, &mut scratch.fs);
+        free(&x0d, &mut scratch.fd);
+        let (fs, fd) = (&scratch.fs, &scratch.fd);
 
         let axis = Axis::new(dt);
-        let (mut b_s, mut b_d) = (vec![0.0; rows], vec![0.0; rows]);
+        let (b_s, b_d) = (&mut scratch.b_s, &mut scratch.b_d);
+        b_s.resize(rows, 0.0);
+        b_d.resize(rows, 0.0);
         for _ in 0..config.passes {
             // Right-hand sides −Gᵀ(Q F ξ_0 + q), one column per candidate.
             for (j, target) in targets.iter().enumerate() {
                 let (ps, pd) = sampled.get(first + j, n1).expect("stored above");
                 let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
-                problem.linear(target, ps, pd, xs, xd, &mut b_s, &mut b_d);
-                for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(&fs)) {
+                problem.linear(target, ps, pd, xs, xd, b_s, b_d);
+                for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
                     *b += q * f;
                 }
-                for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(&fd)) {
+                for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(fd)) {
                     *b += q * f;
                 }
-                adjoint(&axis, &b_s, scratch.us.col_as_slice_mut(j));
-                adjoint(&axis, &b_d, scratch.ud.col_as_slice_mut(j));
+                adjoint(&axis, b_s, scratch.us.col_as_slice_mut(j));
+                adjoint(&axis, b_d, scratch.ud.col_as_slice_mut(j));
             }
             // One multi-right-hand-side solve per axis: H U = −Gᵀ(…).
             for (l, u) in [(&fac.l_s, &mut scratch.us), (&fac.l_d, &mut scratch.ud)] {
@@ -440,7 +521,6 @@ impl Refiner {
         }
 
         // Write back, ξ_0 exactly, and score.
-        let mut terms = Vec::with_capacity(count);
         for (j, target) in targets.iter().enumerate() {
             let c = first + j;
             let (xs, xd) = (
@@ -455,39 +535,103 @@ impl Refiner {
             let (ps, pd) = sampled.get(c, n1).expect("stored above");
             terms.push(problem.terms(target, ps, pd, xs, xd, us, ud));
         }
-        Ok((refactored, terms))
+        Ok(refactored)
     }
 
     /// Builds and factors the condensed Hessians unless the cached key
-    /// matches; returns whether it refactored.
-    fn ensure_factor(&mut self, problem: &Problem<'_>, samples: usize) -> Result<bool> {
-        let key = Key {
-            samples,
-            dt: problem.dt.to_bits(),
-            mass: problem.shared.mass().to_bits(),
-            sigma2: problem.sigma2.iter().map(|v| v.to_bits()).collect(),
-        };
-        if self.factor.as_ref().is_some_and(|f| f.key == key) {
+    /// matches; returns whether it refactored. A refactor reuses the
+    /// previous factor's buffers (and its condensed model when N and dt
+    /// are unchanged), so it allocates nothing once warmed up: near moving
+    /// agents `σ²` changes every cycle.
+    fn ensure_factor<E: Environment + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, E>,
+        samples: usize,
+    ) -> Result<bool> {
+        let (dt, mass) = (problem.dt.to_bits(), problem.shared.mass().to_bits());
+        if self.factor.as_ref().is_some_and(|f| {
+            f.key.samples == samples
+                && f.key.dt == dt
+                && f.key.mass == mass
+                && f.key.sigma2.len() == problem.sigma2.len()
+                && f.key
+                    .sigma2
+                    .iter()
+                    .zip(problem.sigma2)
+                    .all(|(a, b)| *a == b.to_bits())
+        }) {
             return Ok(false);
         }
-        self.factor = None;
         let n = samples - 1;
-        let cond = Condensed::new(&Axis::new(problem.dt), n);
-        let hess = problem.hessian();
-        let l_s =
-            condensed_factor(&cond.g, &hess.qs, hess.r).ok_or(Error::NotPositiveDefinite {
+        let fresh = || Condensed::new(&Axis::new(problem.dt), n);
+        let empty = || Mat::zeros(0, 0);
+        let (cond, mut sigma2, mut hess, mut l_s, mut l_d) = match self.factor.take() {
+            Some(Factor {
+                key,
+                cond,
+                hess,
+                l_s,
+                l_d,
+            }) => {
+                let cond = if key.samples == samples && key.dt == dt {
+                    cond
+                } else {
+                    fresh()
+                };
+                (cond, key.sigma2, hess, l_s, l_d)
+            }
+            None => (
+                fresh(),
+                Vec::new(),
+                Hessian {
+                    qs: Vec::new(),
+                    qd: Vec::new(),
+                    r: 0.0,
+                },
+                empty(),
+                empty(),
+            ),
+        };
+        sigma2.clear();
+        sigma2.extend(problem.sigma2.iter().map(|v| v.to_bits()));
+        problem.hessian_into(&mut hess);
+        let chol = &mut self.scratch.chol;
+        if !condensed_factor(&cond.g, &hess.qs, hess.r, &mut l_s, chol) {
+            return Err(Error::NotPositiveDefinite {
                 axis: "longitudinal",
-            })?;
-        let l_d = condensed_factor(&cond.g, &hess.qd, hess.r)
-            .ok_or(Error::NotPositiveDefinite { axis: "lateral" })?;
+            });
+        }
+        if !condensed_factor(&cond.g, &hess.qd, hess.r, &mut l_d, chol) {
+            return Err(Error::NotPositiveDefinite { axis: "lateral" });
+        }
         self.factor = Some(Factor {
-            key,
+            key: Key {
+                samples,
+                dt,
+                mass,
+                sigma2,
+            },
             cond,
             hess,
             l_s,
             l_d,
         });
         Ok(true)
+    }
+
+    /// Reserves the solve's buffers for batches of up to `candidates`
+    /// candidates of `samples` samples, so that no later refinement of at
+    /// most that size allocates.
+    pub fn reserve(&mut self, candidates: usize, samples: usize) {
+        let rows = 3 * samples;
+        let steps = samples.saturating_sub(1);
+        for m in [&mut self.scratch.xs, &mut self.scratch.xd] {
+            m.reserve(rows, candidates);
+        }
+        for m in [&mut self.scratch.us, &mut self.scratch.ud] {
+            m.reserve(steps, candidates);
+        }
+        self.sampled.reserve(candidates, samples);
     }
 }
 
@@ -538,23 +682,28 @@ impl PathTable<'_> {
     }
 }
 
-/// `σ²_k`, `k = 0..=N`, checked finite and ≥ 0.
-fn sigma2_profile(env: &dyn Environment, samples: usize) -> Result<Vec<f64>> {
-    let sigma2: Vec<f64> = (0..samples).map(|k| env.sigma2(k)).collect();
-    if let Some(&v) = sigma2.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+/// `σ²_k`, `k = 0..=N`, into `out`, checked finite and ≥ 0.
+fn sigma2_profile<E: Environment + ?Sized>(
+    env: &E,
+    samples: usize,
+    out: &mut Vec<f64>,
+) -> Result<()> {
+    out.clear();
+    out.extend((0..samples).map(|k| env.sigma2(k)));
+    if let Some(&v) = out.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
         return Err(Error::NonFinite {
             what: "sigma2",
             value: v,
         });
     }
-    Ok(sigma2)
+    Ok(())
 }
 
-fn check_trajectories(
+fn check_trajectories<E: Environment + ?Sized>(
     traj: &Trajectory,
     sampled: &Trajectory,
     shared: &SharedInputs,
-    env: &dyn Environment,
+    env: &E,
 ) -> Result<Vec<f64>> {
     let n1 = shared.v_bar().len();
     if !(traj.dt.is_finite() && traj.dt > 0.0) {
@@ -576,7 +725,9 @@ fn check_trajectories(
             });
         }
     }
-    sigma2_profile(env, n1)
+    let mut sigma2 = Vec::with_capacity(n1);
+    sigma2_profile(env, n1, &mut sigma2)?;
+    Ok(sigma2)
 }
 
 fn positions(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
@@ -600,9 +751,15 @@ fn jerks(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
 /// kernels return without `vzeroupper`; every legacy-SSE instruction in the
 /// process then runs ~20× slower until something clears the upper state
 /// (measured in this crate's bench). The triangular solves do not do this.
-fn condensed_factor(g: &Mat<f64>, q: &[f64], r: f64) -> Option<Mat<f64>> {
+fn condensed_factor(
+    g: &Mat<f64>,
+    q: &[f64],
+    r: f64,
+    h: &mut Mat<f64>,
+    scratch: &mut Vec<std::mem::MaybeUninit<u8>>,
+) -> bool {
     let n = g.ncols();
-    let mut h = Mat::zeros(n, n);
+    h.resize_with(n, n, |_, _| 0.0);
     for j in 0..n {
         let gj = g.col_as_slice(j);
         for i in j..n {
@@ -613,12 +770,13 @@ fn condensed_factor(g: &Mat<f64>, q: &[f64], r: f64) -> Option<Mat<f64>> {
         }
         h[(j, j)] += r;
     }
-    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
-        n,
-        Par::Seq,
-        Default::default(),
-    ));
-    let stack = MemStack::new(&mut mem);
+    let req = cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default());
+    // room for the request and its worst-case alignment padding
+    let bytes = req.size_bytes() + req.align_bytes();
+    if scratch.len() < bytes {
+        scratch.resize(bytes, std::mem::MaybeUninit::new(0));
+    }
+    let stack = MemStack::new(scratch.as_mut_slice());
     cholesky_in_place(
         h.as_mut(),
         Default::default(),
@@ -626,8 +784,7 @@ fn condensed_factor(g: &Mat<f64>, q: &[f64], r: f64) -> Option<Mat<f64>> {
         stack,
         Default::default(),
     )
-    .ok()?;
-    Some(h)
+    .is_ok()
 }
 
 /// `out = −Gᵀ b` for one axis by the backward (costate) recursion

@@ -405,6 +405,13 @@ impl ReferencePath {
     }
 
     fn eval_u(&self, s: f64, seg: usize, u: f64) -> PathPoint {
+        self.eval_u_frame(s, seg, u).0
+    }
+
+    /// The path point at spline parameter `u` of `seg`, with the unit
+    /// tangent `(sin θr, cos θr)`.
+    #[inline]
+    fn eval_u_frame(&self, s: f64, seg: usize, u: f64) -> (PathPoint, [f64; 2]) {
         let [x, x1, x2, x3] = self.sx.eval(seg, u);
         let [y, y1, y2, y3] = self.sy.eval(seg, u);
         let sp2 = x1 * x1 + y1 * y1;
@@ -413,14 +420,29 @@ impl ReferencePath {
         let cross = x1 * y2 - y1 * x2;
         let kappa = cross / sp3;
         let dk_du = (x1 * y3 - y1 * x3) / sp3 - 3.0 * cross * (x1 * x2 + y1 * y2) / (sp3 * sp2);
-        PathPoint {
+        let p = PathPoint {
             s,
             x,
             y,
             theta: y1.atan2(x1),
             kappa,
             dkappa: dk_du / sp,
+        };
+        (p, [y1 / sp, x1 / sp])
+    }
+
+    /// [`eval`](Self::eval) with `(sin θr, cos θr)`, taken from the
+    /// spline's unit tangent rather than from `θr` (no trigonometric call):
+    /// the batch conversion's path look-up.
+    #[must_use]
+    pub fn eval_frame(&self, s: f64) -> (PathPoint, [f64; 2]) {
+        if s < 0.0 || s > self.length {
+            let p = self.eval(s);
+            let (sn, cs) = p.theta.sin_cos();
+            return (p, [sn, cs]);
         }
+        let (seg, u) = self.u_of_s(s);
+        self.eval_u_frame(s, seg, u)
     }
 
     /// `r(s)`, `θr(s)`, `κr(s)`, `κr′(s)`. Outside `[0, L]` the path goes on

@@ -169,10 +169,15 @@ impl Regulator {
     /// What [`RegulationConfig::validate`] reports.
     pub fn new(config: RegulationConfig) -> Result<Self> {
         config.validate()?;
-        Ok(Self {
-            config,
-            out: RegulatedCluster::default(),
-        })
+        // room for the full lattice, so that no cycle grows the buffers
+        let full = config.horizons.len() * config.n_s * config.n_d;
+        let mut out = RegulatedCluster::default();
+        out.specs.reserve(full);
+        out.eta.reserve(full);
+        out.eta_ref.reserve(full);
+        out.r_ep.reserve(full);
+        out.horizons.reserve(config.horizons.len());
+        Ok(Self { config, out })
     }
 
     /// The configuration.

@@ -118,6 +118,10 @@ pub struct CandidateBatch {
     pub v: Vec<f64>,
     /// Tangential acceleration a, m/s².
     pub a: Vec<f64>,
+    /// Heading relative to the reference path, `θ − θr(s)` wrapped to
+    /// `[−π, π]`, rad (written by the conversion; the corridor check turns
+    /// the footprint into the path frame with it, without a path look-up).
+    pub heading_offset: Vec<f64>,
 }
 
 impl CandidateBatch {
@@ -145,6 +149,16 @@ impl CandidateBatch {
         self.converted.clear();
         for v in self.per_sample_mut() {
             v.clear();
+        }
+    }
+
+    /// Reserves room for `n` candidates of `samples` samples each, so that
+    /// filling up to that size does not allocate.
+    pub fn reserve(&mut self, n: usize, samples: usize) {
+        self.meta.reserve(n);
+        self.converted.reserve(n);
+        for v in self.per_sample_mut() {
+            v.reserve(n * samples);
         }
     }
 
@@ -199,7 +213,7 @@ impl CandidateBatch {
     }
 
     /// Every per-sample vector, for bulk operations.
-    pub fn per_sample_mut(&mut self) -> [&mut Vec<f64>; 17] {
+    pub fn per_sample_mut(&mut self) -> [&mut Vec<f64>; 18] {
         [
             &mut self.s,
             &mut self.s_d,
@@ -218,6 +232,7 @@ impl CandidateBatch {
             &mut self.kappa_dot,
             &mut self.v,
             &mut self.a,
+            &mut self.heading_offset,
         ]
     }
 }

@@ -159,8 +159,15 @@ impl SamplingConfig {
     /// Terminal times `{t_min + k·Δt_T ≤ horizon} ∪ {horizon}`, ascending.
     #[must_use]
     pub fn terminal_times(&self) -> Vec<f64> {
-        let step = self.terminal_time_step();
         let mut out = Vec::new();
+        self.terminal_times_into(&mut out);
+        out
+    }
+
+    /// [`terminal_times`](Self::terminal_times) into `out` (cleared first).
+    pub fn terminal_times_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        let step = self.terminal_time_step();
         let mut k = 0u32;
         loop {
             let t = self.t_min + f64::from(k) * step;
@@ -173,7 +180,6 @@ impl SamplingConfig {
         if out.last().is_none_or(|&t| (t - self.horizon).abs() > T_EPS) {
             out.push(self.horizon);
         }
-        out
     }
 }
 
@@ -294,15 +300,22 @@ fn linspace(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> {
 /// Linspace values followed by `extra`, exact repeats dropped (the peer
 /// builds each axis as a Python set, `set(linspace) ∪ {current}`);
 /// near-duplicates are kept.
-fn axis(a: f64, b: f64, n: usize, extra: f64) -> Vec<f64> {
-    let mut out: Vec<f64> = Vec::with_capacity(n + 1);
+fn axis(a: f64, b: f64, n: usize, extra: f64, out: &mut Vec<f64>) {
+    out.clear();
     for v in linspace(a, b, n).chain(std::iter::once(extra)) {
         let repeat = out.contains(&v);
         if !repeat {
             out.push(v);
         }
     }
-    out
+}
+
+/// Reusable buffers of [`baseline_terminals_into`].
+#[derive(Debug, Clone, Default)]
+pub struct TerminalScratch {
+    times: Vec<f64>,
+    speeds: Vec<f64>,
+    offsets: Vec<f64>,
 }
 
 /// The baseline's terminal grid, exactly as the peer (ALGORITHM.md §2a): the
@@ -322,6 +335,23 @@ fn axis(a: f64, b: f64, n: usize, extra: f64) -> Vec<f64> {
 /// [`Error::InvalidConfig`] for an invalid config or a negative or
 /// non-finite `a_max`/`v_limit`; [`Error::NonFinite`] for a non-finite state.
 pub fn baseline_terminals(cfg: &SamplingConfig, inp: &BaselineInputs) -> Result<Vec<Terminal>> {
+    let mut out = Vec::new();
+    baseline_terminals_into(cfg, inp, &mut TerminalScratch::default(), &mut out)?;
+    Ok(out)
+}
+
+/// [`baseline_terminals`] into `out` (cleared first), with reused buffers:
+/// no allocation once `out` and `scratch` have held a grid of this size.
+///
+/// # Errors
+/// As [`baseline_terminals`].
+pub fn baseline_terminals_into(
+    cfg: &SamplingConfig,
+    inp: &BaselineInputs,
+    scratch: &mut TerminalScratch,
+    out: &mut Vec<Terminal>,
+) -> Result<()> {
+    out.clear();
     cfg.validate()?;
     finite(&[("speed", inp.speed), ("s_d0", inp.s_d0), ("d0", inp.d0)])?;
     if !(inp.a_max.is_finite() && inp.a_max >= 0.0) {
@@ -334,10 +364,15 @@ pub fn baseline_terminals(cfg: &SamplingConfig, inp: &BaselineInputs) -> Result<
     let v_min = (inp.speed - inp.a_max * h).max(0.001);
     let v_max = (inp.speed + inp.a_max / 6.0 * h).min(inp.v_limit);
     let n = cfg.points_per_axis();
-    let times = cfg.terminal_times();
-    let speeds = axis(v_min, v_max, n, inp.s_d0);
-    let offsets = axis(cfg.d_min, cfg.d_max, n, inp.d0);
-    let mut out = Vec::with_capacity(times.len() * speeds.len() * offsets.len());
+    let TerminalScratch {
+        times,
+        speeds,
+        offsets,
+    } = scratch;
+    cfg.terminal_times_into(times);
+    axis(v_min, v_max, n, inp.s_d0, speeds);
+    axis(cfg.d_min, cfg.d_max, n, inp.d0, offsets);
+    out.reserve(times.len() * speeds.len() * offsets.len());
     for (it, &t_end) in times.iter().enumerate() {
         for (iv, &s_d_end) in speeds.iter().enumerate() {
             for (id, &d_end) in offsets.iter().enumerate() {
@@ -350,7 +385,7 @@ pub fn baseline_terminals(cfg: &SamplingConfig, inp: &BaselineInputs) -> Result<
             }
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]

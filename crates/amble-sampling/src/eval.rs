@@ -530,6 +530,13 @@ impl Frame {
         let (sin, cos) = r.theta.sin_cos();
         Self { r, sin, cos }
     }
+
+    /// The frame at `s`, its tangent straight from the spline.
+    #[inline]
+    fn at(path: &ReferencePath, s: f64) -> Self {
+        let (r, [sin, cos]) = path.eval_frame(s);
+        Self { r, sin, cos }
+    }
 }
 
 /// Rows up to this many samples share path look-ups (a stack cache).
@@ -574,7 +581,7 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
             && !cached.is_some_and(|b| same_bits(&batch.s[b..b + ns], &batch.s[base..base + ns]))
         {
             for (slot, &s) in cache.iter_mut().zip(&batch.s[base..base + ns]) {
-                *slot = Frame::new(path.eval(s));
+                *slot = Frame::at(path, s);
             }
             cached = Some(base);
         }
@@ -588,7 +595,7 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
             let fr = if cacheable {
                 cache[j]
             } else {
-                Frame::new(path.eval(batch.s[k]))
+                Frame::at(path, batch.s[k])
             };
             let out = match mode {
                 LateralMode::LowSpeed => low_speed_kernel(
@@ -621,6 +628,7 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
                 batch.kappa[k] = cs.kappa;
                 batch.v[k] = cs.v;
                 batch.a[k] = cs.a;
+                batch.heading_offset[k] = wrap(cs.theta - fr.r.theta);
             } else {
                 ok = false;
                 let fill = if j > 0 {
@@ -628,7 +636,13 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
                 } else {
                     placeholder(&fr.r, batch.d[k])
                 };
+                let offset = if j > 0 {
+                    batch.heading_offset[k - 1]
+                } else {
+                    0.0
+                };
                 for i in k..base + ns {
+                    batch.heading_offset[i] = offset;
                     batch.x[i] = fill.x;
                     batch.y[i] = fill.y;
                     batch.theta[i] = fill.theta;

@@ -32,7 +32,7 @@ mod poly;
 pub use batch::{CandidateBatch, CandidateMeta, Grid, LateralMode};
 pub use cluster::{
     BaselineInputs, CandidateSpec, Longitudinal, MAX_LEVEL, SamplingConfig, Terminal,
-    baseline_terminals,
+    TerminalScratch, baseline_terminals, baseline_terminals_into,
 };
 pub use error::{Error, Result};
 pub use eval::{

@@ -95,6 +95,14 @@ impl Shape {
     /// circumscribes it), in the local frame.
     #[must_use]
     pub fn vertices(&self) -> Vec<[f64; 2]> {
+        let mut out = Vec::new();
+        self.for_each_vertex(|v| out.push(v));
+        out
+    }
+
+    /// [`vertices`](Self::vertices) one by one, without allocating (the
+    /// planner's per-cycle obstacle extents).
+    pub fn for_each_vertex(&self, mut f: impl FnMut([f64; 2])) {
         match self {
             Shape::Rectangle {
                 length,
@@ -108,22 +116,19 @@ impl Shape {
                     theta: *orientation,
                 };
                 let (l, w) = (0.5 * length, 0.5 * width);
-                [[l, w], [-l, w], [-l, -w], [l, -w]]
-                    .iter()
-                    .map(|p| pose.apply(*p))
-                    .collect()
+                for p in [[l, w], [-l, w], [-l, -w], [l, -w]] {
+                    f(pose.apply(p));
+                }
             }
             Shape::Circle { radius, center } => {
                 let n = 16;
-                let r = radius / (std::f64::consts::PI / n as f64).cos();
-                (0..n)
-                    .map(|i| {
-                        let a = std::f64::consts::TAU * i as f64 / n as f64;
-                        [center[0] + r * a.cos(), center[1] + r * a.sin()]
-                    })
-                    .collect()
+                let r = radius / (std::f64::consts::PI / f64::from(n)).cos();
+                for i in 0..n {
+                    let a = std::f64::consts::TAU * f64::from(i) / f64::from(n);
+                    f([center[0] + r * a.cos(), center[1] + r * a.sin()]);
+                }
             }
-            Shape::Polygon { points } => points.clone(),
+            Shape::Polygon { points } => points.iter().copied().for_each(f),
         }
     }
 
@@ -132,11 +137,11 @@ impl Shape {
     pub fn bounding_radius(&self) -> f64 {
         match self {
             Shape::Circle { radius, center } => center[0].hypot(center[1]) + radius,
-            _ => self
-                .vertices()
-                .iter()
-                .map(|p| p[0].hypot(p[1]))
-                .fold(0.0, f64::max),
+            _ => {
+                let mut r = 0.0_f64;
+                self.for_each_vertex(|p| r = r.max(p[0].hypot(p[1])));
+                r
+            }
         }
     }
 
@@ -309,6 +314,63 @@ pub struct Corridor {
     s: Vec<f64>,
     right: Vec<f64>,
     left: Vec<f64>,
+    /// Lookup table over `[s_0, s_last]` (built by [`Corridor::new`]; empty
+    /// after deserialising, when [`bounds`](Corridor::bounds) falls back to
+    /// a binary search).
+    #[serde(skip)]
+    index: BucketIndex,
+}
+
+/// Uniform buckets over the corridor's `s` range: bucket `b` holds the
+/// first sample index whose `s` lies beyond the bucket's start, so a lookup
+/// is one multiply and a short forward scan (O(1) for the corridors of a
+/// route, whose samples are about evenly spaced) instead of a binary search.
+/// Measured on the proposed cycle of ZAM_Tjunction-1_100 (corridor of 400+
+/// samples): the binary search was 15 % of the cycle's time.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct BucketIndex {
+    s0: f64,
+    inv_h: f64,
+    first: Vec<u32>,
+}
+
+impl BucketIndex {
+    fn new(s: &[f64]) -> Self {
+        let n = s.len();
+        if n < 8 || n > u32::MAX as usize {
+            return Self::default();
+        }
+        let (s0, span) = (s[0], s[n - 1] - s[0]);
+        let buckets = 2 * n;
+        let inv_h = buckets as f64 / span;
+        let mut first = Vec::with_capacity(buckets + 1);
+        let mut i = 0;
+        for b in 0..=buckets {
+            let start = s0 + b as f64 / inv_h;
+            while i < n && s[i] <= start {
+                i += 1;
+            }
+            // a bucket's first candidate never lies past the true answer
+            first.push(u32::try_from(i.saturating_sub(1)).unwrap_or(0));
+        }
+        Self { s0, inv_h, first }
+    }
+
+    /// `s.partition_point(|&v| v <= x)` for `x` inside `(s_0, s_last)`.
+    fn upper(&self, s: &[f64], x: f64) -> usize {
+        if self.first.is_empty() {
+            return s.partition_point(|&v| v <= x);
+        }
+        let b = (((x - self.s0) * self.inv_h) as usize).min(self.first.len() - 1);
+        let mut i = self.first[b] as usize;
+        while i > 0 && s[i - 1] > x {
+            i -= 1;
+        }
+        while i < s.len() && s[i] <= x {
+            i += 1;
+        }
+        i
+    }
 }
 
 /// A corridor could not be built.
@@ -367,7 +429,13 @@ impl Corridor {
                 });
             }
         }
-        Ok(Self { s, right, left })
+        let index = BucketIndex::new(&s);
+        Ok(Self {
+            s,
+            right,
+            left,
+            index,
+        })
     }
 
     /// A corridor of constant bounds.
@@ -388,7 +456,7 @@ impl Corridor {
         if s >= self.s[n - 1] {
             return (self.right[n - 1], self.left[n - 1]);
         }
-        let i = self.s.partition_point(|&v| v <= s).clamp(1, n - 1);
+        let i = self.index.upper(&self.s, s).clamp(1, n - 1);
         let w = (s - self.s[i - 1]) / (self.s[i] - self.s[i - 1]);
         (
             self.right[i - 1] + w * (self.right[i] - self.right[i - 1]),
@@ -522,6 +590,46 @@ pub struct Task {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The bucket lookup finds the same interval as a binary search, on
+        /// uneven spacing (gaps from 1 mm to 5 m), at and between samples
+        /// and beyond both ends.
+        #[test]
+        fn corridor_lookup_matches_binary_search(
+            gaps in proptest::collection::vec(0.001_f64..5.0, 1..60),
+            probes in proptest::collection::vec(-0.2_f64..1.2, 1..40),
+        ) {
+            let mut s = vec![-3.0];
+            for g in &gaps {
+                s.push(s[s.len() - 1] + g);
+            }
+            let n = s.len();
+            let right: Vec<f64> = (0..n).map(|i| -1.0 - (i as f64 * 0.7).sin().abs()).collect();
+            let left: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64 * 0.3).cos().abs()).collect();
+            let c = Corridor::new(s.clone(), right.clone(), left.clone()).unwrap();
+            let span = s[n - 1] - s[0];
+            let xs = probes.iter().map(|p| s[0] + p * span).chain(s.iter().copied());
+            for x in xs {
+                let got = c.bounds(x);
+                let want = if n == 1 || x <= s[0] {
+                    (right[0], left[0])
+                } else if x >= s[n - 1] {
+                    (right[n - 1], left[n - 1])
+                } else {
+                    let i = s.partition_point(|&v| v <= x).clamp(1, n - 1);
+                    let w = (x - s[i - 1]) / (s[i] - s[i - 1]);
+                    (
+                        right[i - 1] + w * (right[i] - right[i - 1]),
+                        left[i - 1] + w * (left[i] - left[i - 1]),
+                    )
+                };
+                prop_assert_eq!(got.0.to_bits(), want.0.to_bits(), "x = {}", x);
+                prop_assert_eq!(got.1.to_bits(), want.1.to_bits(), "x = {}", x);
+            }
+        }
+    }
 
     #[test]
     fn obstacle_interpolates_and_vanishes() {

@@ -221,6 +221,39 @@ impl PlannerConfig {
         }
     }
 
+    /// The default configuration for a method at density `level` (the
+    /// peer's numbering: 0, 1, 2, 3, 4 → 48, 180, 800, 3564, 12 716 baseline
+    /// candidates). The baseline's grid takes the level as it is; the
+    /// proposed lattice takes the level's terminal times as its horizons
+    /// and `n_s = n_d` = the odd number nearest to `13 (n + 1)/10`, with
+    /// `n + 1` the baseline's values per axis (13 at the default level 2),
+    /// so both methods grow alike: 5, 7, 13, 23, 45 points per axis.
+    #[must_use]
+    pub fn at_density(method: Method, level: u32) -> Self {
+        let mut c = Self::for_method(method);
+        c.sampling.level = level;
+        c.regulation.horizons = c.sampling.terminal_times();
+        let per_axis = c.sampling.points_per_axis() + 1;
+        let n = (13.0 * per_axis as f64 / 10.0).round() as usize;
+        let odd = if n % 2 == 1 { n } else { n + 1 };
+        c.regulation.n_s = odd;
+        c.regulation.n_d = odd;
+        c
+    }
+
+    /// Most candidates one cycle can generate: the full terminal grid of
+    /// the method (the planner reserves every per-candidate buffer to it,
+    /// so that no warm cycle allocates).
+    #[must_use]
+    pub fn max_candidates(&self) -> usize {
+        if self.method.regulates() {
+            self.regulation.horizons.len() * self.regulation.n_s * self.regulation.n_d
+        } else {
+            let per_axis = self.sampling.points_per_axis() + 1;
+            self.sampling.terminal_times().len() * per_axis * per_axis
+        }
+    }
+
     /// Parses TOML text; `source` names it in errors.
     ///
     /// # Errors

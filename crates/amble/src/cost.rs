@@ -79,7 +79,9 @@ impl PredictionField {
         cfg: &PredictionConfig,
     ) {
         self.offsets.clear();
+        self.offsets.reserve(samples);
         self.discs.clear();
+        self.discs.reserve(samples * world.obstacles.len());
         for k in 0..samples {
             self.offsets.push(self.discs.len());
             let t = t0 + k as f64 * dt;

@@ -9,7 +9,7 @@ use amble_feasibility::{Checker, FeasibilityReport};
 use amble_path::CartesianState;
 use amble_sampling::{
     BaselineInputs, CandidateBatch, CandidateSpec, FrenetStart, LateralMode, Longitudinal,
-    baseline_terminals,
+    Terminal, TerminalScratch, baseline_terminals_into,
 };
 use amble_world::{Task, World};
 
@@ -90,6 +90,11 @@ pub struct Planner {
     costs: Vec<CostTerms>,
     r_ep: Vec<f64>,
     sampled_end: Vec<[f64; 2]>,
+    terminals: Vec<Terminal>,
+    terminal_scratch: TerminalScratch,
+    /// Most candidates a cycle can have (the per-candidate buffers, and each
+    /// plan's, are reserved to it, so no cycle grows them).
+    capacity: usize,
     momentum: crate::proposed::Proposed,
 }
 
@@ -122,17 +127,27 @@ impl Planner {
         device.validate()?;
         let checker = Checker::new(config.feasibility, &device)?;
         let momentum = crate::proposed::Proposed::new(&config, &device)?;
+        let capacity = config.max_candidates();
+        let samples = config.sampling.grid().samples();
+        let mut batch = CandidateBatch::default();
+        batch.reserve(capacity, samples);
         Ok(Self {
+            terminals: Vec::with_capacity(capacity),
+            terminal_scratch: TerminalScratch::default(),
+            capacity,
             checker,
-            batch: CandidateBatch::default(),
+            batch,
             scratch: CandidateBatch::default(),
-            specs: Vec::new(),
-            report: FeasibilityReport::default(),
+            specs: Vec::with_capacity(capacity),
+            report: FeasibilityReport {
+                per_candidate: Vec::with_capacity(capacity),
+                ..FeasibilityReport::default()
+            },
             scratch_report: FeasibilityReport::default(),
             prediction: PredictionField::default(),
-            costs: Vec::new(),
-            r_ep: Vec::new(),
-            sampled_end: Vec::new(),
+            costs: Vec::with_capacity(capacity),
+            r_ep: Vec::with_capacity(capacity),
+            sampled_end: Vec::with_capacity(capacity),
             momentum,
             config,
             device,
@@ -342,9 +357,16 @@ impl Planner {
                 v_limit,
                 a_max: self.device.limits.a_max,
             };
-            if let Ok(terms) = baseline_terminals(&scfg, &inputs) {
+            if baseline_terminals_into(
+                &scfg,
+                &inputs,
+                &mut self.terminal_scratch,
+                &mut self.terminals,
+            )
+            .is_ok()
+            {
                 self.specs
-                    .extend(terms.into_iter().map(CandidateSpec::from));
+                    .extend(self.terminals.iter().copied().map(CandidateSpec::from));
             }
             self.r_ep.resize(self.specs.len(), 0.0);
         }
@@ -429,6 +451,7 @@ impl Planner {
 
         // write the candidate records
         out.candidates.clear();
+        out.candidates.reserve(self.capacity.max(self.batch.len()));
         for i in 0..self.batch.len() {
             let m = &self.batch.meta[i];
             let k_end = self.batch.row(i).start + m.valid_samples.saturating_sub(1);

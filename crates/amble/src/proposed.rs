@@ -88,6 +88,13 @@ pub(crate) fn uncertainty_weight(gap: f64, r0: f64, sigma_r: f64) -> f64 {
     1.0 / (1.0 + ((gap - r0) / sigma_r.max(1e-6)).exp())
 }
 
+/// Argument of the interaction ramp's exponential past which the force is
+/// dropped: `σ((r0 − r)/σ_r) < e^−20 ≈ 2·10⁻⁹`, so the force changes by
+/// less than `2·10⁻⁹ ᾱ (1 + c Δv)`. Measured on campus_walkway, proposed,
+/// 854 candidates: the interaction was 38 % of the cycle, most of it
+/// `hypot` and `exp` for obstacles metres away.
+const RAMP_CUTOFF: f64 = 20.0;
+
 /// An obstacle seen in the Frenet frame at one grid step.
 #[derive(Debug, Clone, Copy)]
 struct FrenetObstacle {
@@ -95,6 +102,9 @@ struct FrenetObstacle {
     d: f64,
     v: [f64; 2],
     radius: f64,
+    /// Squared centre distance beyond which its force is dropped
+    /// ([`RAMP_CUTOFF`]).
+    cutoff2: f64,
 }
 
 /// The world as the momentum objective sees it (ALGORITHM.md §3).
@@ -158,7 +168,13 @@ impl Environment for WorldEnv<'_> {
         let mut f = [0.0, 0.0];
         for o in list {
             let (ds, dd) = (p[0] - o.s, p[1] - o.d);
-            let dist = ds.hypot(dd).max(1e-6);
+            let dist2 = ds * ds + dd * dd;
+            // beyond the cut-off the ramp is below e^-RAMP_CUTOFF (2e-9):
+            // skipped without a square root or an exponential
+            if dist2 > o.cutoff2 {
+                continue;
+            }
+            let dist = dist2.sqrt().max(1e-6);
             let n = [ds / dist, dd / dist];
             let gap = dist - o.radius - self.device_radius;
             let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
@@ -195,6 +211,10 @@ pub(crate) struct Proposed {
     obstacles: Vec<Vec<FrenetObstacle>>,
     sigma2: Vec<f64>,
     shared: Option<SharedInputs>,
+    /// `shared` holds this cycle's inputs (its last reset passed the checks).
+    shared_ok: bool,
+    /// Every term of `J` per candidate, from the last refinement.
+    terms: Vec<amble_momentum::ObjectiveTerms>,
     v_nom: f64,
     /// The lateral origin is the reference path (`d = 0`), not the corridor
     /// centre: for the lattice ([`LateralOrigin`]) and the corridor cue alike.
@@ -216,20 +236,26 @@ impl Proposed {
                 _ => LateralOrigin::CorridorCentre,
             };
         }
+        let capacity = config.max_candidates();
+        let samples = config.sampling.grid().samples();
+        let mut refiner = Refiner::new(config.momentum.clone())?;
+        refiner.reserve(capacity, samples);
         Ok(Self {
             centre_on_reference: regulation.lateral_origin == LateralOrigin::Reference,
             centre_offset: 0.0,
             s0: 0.0,
             regulator: Regulator::new(regulation)?,
-            refiner: Refiner::new(config.momentum.clone())?,
-            targets: Vec::new(),
-            eta_ref: Vec::new(),
-            objective: Vec::new(),
+            refiner,
+            targets: Vec::with_capacity(capacity),
+            eta_ref: Vec::with_capacity(capacity),
+            objective: Vec::with_capacity(capacity),
             refined_ok: false,
             prev: Default::default(),
             obstacles: Vec::new(),
             sigma2: Vec::new(),
             shared: None,
+            shared_ok: false,
+            terms: Vec::with_capacity(capacity),
             v_nom: 0.0,
             extents: Vec::new(),
         })
@@ -278,6 +304,7 @@ impl Proposed {
         // overlaps one (ALGORITHM.md §2b item 1, "collision-free with the
         // safety margin")
         self.extents.clear();
+        self.extents.reserve(4 * world.obstacles.len());
         for o in &world.obstacles {
             for i in 0..=3 {
                 let t = t0 + horizon * f64::from(i) / 3.0;
@@ -351,6 +378,7 @@ impl Proposed {
         for k in 0..samples {
             let list = &mut self.obstacles[k];
             list.clear();
+            list.reserve(world.obstacles.len());
             let t = state.t + k as f64 * dt;
             let expected = match previous.and_then(|p| p.trajectory.last().map(|l| (p, l))) {
                 Some((_, last)) if t > last.t => {
@@ -383,11 +411,13 @@ impl Proposed {
                         ic.uncertainty_sigma_r,
                     ));
                 }
+                let cutoff = (ic.r0 + RAMP_CUTOFF * ic.sigma_r + radius + device_radius).max(0.0);
                 list.push(FrenetObstacle {
                     s: pr.s,
                     d: pr.d,
                     v,
                     radius,
+                    cutoff2: cutoff * cutoff,
                 });
             }
             let sigma = p.sigma0 + p.sigma_rate * k as f64 * dt;
@@ -421,17 +451,23 @@ impl Proposed {
             d_dd: start.d_dd,
         };
         let dt = batch.dt;
-        let v_bar: Vec<[f64; 2]> = (0..samples)
-            .map(|k| match previous.filter(|p| p.status == PlanStatus::Ok) {
-                Some(p) => p
-                    .sample_at(state.t + k as f64 * dt)
-                    .map_or([xi0.s_d, xi0.d_d], |q| [q.s_d, q.d_d]),
-                None => [xi0.s_d, xi0.d_d],
-            })
-            .collect();
-        let Ok(shared) = SharedInputs::new(xi0, v_bar, device.total_mass()) else {
-            return;
+        let v_bar = (0..samples).map(|k| match previous.filter(|p| p.status == PlanStatus::Ok) {
+            Some(p) => p
+                .sample_at(state.t + k as f64 * dt)
+                .map_or([xi0.s_d, xi0.d_d], |q| [q.s_d, q.d_d]),
+            None => [xi0.s_d, xi0.d_d],
+        });
+        let mass = device.total_mass();
+        let shared = match &mut self.shared {
+            Some(shared) => shared.reset(xi0, v_bar, mass).is_ok(),
+            slot @ None => SharedInputs::new(xi0, v_bar.collect(), mass)
+                .map(|s| *slot = Some(s))
+                .is_ok(),
         };
+        self.shared_ok = shared;
+        if !shared {
+            return;
+        }
         self.build_environment(
             state,
             world,
@@ -462,17 +498,19 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
         };
-        if let Ok(stats) = self
+        let Some(shared) = self.shared.as_ref() else {
+            return;
+        };
+        if self
             .refiner
-            .refine_batch(batch, &self.targets, &shared, &env)
+            .refine_batch_into(batch, &self.targets, shared, &env, &mut self.terms)
+            .is_ok()
         {
-            let m = device.total_mass();
             self.objective.clear();
             self.objective
-                .extend(stats.terms.iter().map(|t| t.total / m));
+                .extend(self.terms.iter().map(|t| t.total / mass));
             self.refined_ok = true;
         }
-        self.shared = Some(shared);
     }
 
     /// Polishes candidate `c` with the inequality constraints; if the QP
@@ -496,7 +534,7 @@ impl Proposed {
         report: &mut FeasibilityReport,
         out: &mut Vec<TrajectoryPoint>,
     ) -> PolishRecord {
-        let Some(shared) = self.shared.as_ref() else {
+        let Some(shared) = self.shared.as_ref().filter(|_| self.shared_ok) else {
             return PolishRecord {
                 status: "NotRefined".into(),
                 iterations: 0,
@@ -587,7 +625,7 @@ fn path_extent(
     for shape in &o.shapes {
         match shape {
             amble_world::Shape::Circle { radius, center } => add(*center, *radius),
-            other => other.vertices().into_iter().for_each(|v| add(v, 0.0)),
+            other => other.for_each_vertex(|v| add(v, 0.0)),
         }
     }
     if !(s[0] <= s[1] && d[0] <= d[1]) {
@@ -656,6 +694,7 @@ fn copy_row(from: &CandidateBatch, c: usize, to: &mut CandidateBatch) {
         &from.kappa_dot,
         &from.v,
         &from.a,
+        &from.heading_offset,
     ];
     for (dst, s) in to.per_sample_mut().into_iter().zip(src) {
         dst.copy_from_slice(&s[r.clone()]);

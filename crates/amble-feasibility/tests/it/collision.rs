@@ -177,6 +177,8 @@ fn leaving_the_corridor_is_a_collision() {
     // heading 90° off the path: the half length (0.3) is now lateral
     let mut b = straight(0.0, 2.52);
     b.theta.fill(std::f64::consts::FRAC_PI_2);
+    // the corridor check reads the heading relative to the path
+    b.heading_offset.fill(std::f64::consts::FRAC_PI_2);
     assert_eq!(reasons(&b, &world(vec![])), COLLISION);
 }
 

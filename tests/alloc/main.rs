@@ -1,0 +1,123 @@
+//! A planning cycle allocates nothing once warmed up (issue 6): every
+//! buffer of the planner, and the caller's [`Plan`], is reused.
+//!
+//! One stage is outside the guarantee: the proposed method's constrained
+//! polish of the winner (`PlannerConfig::polish`, on by default) builds a
+//! clarabel solver per call, which allocates (about 90 blocks per polish,
+//! seen with `valgrind --tool=dhat`; clarabel's `solve` itself allocates 2
+//! even on a reused solver). The proposed method is therefore checked with
+//! the polish off, and the test reports, without failing, what the polish
+//! adds.
+//!
+//! The counting allocator is `stats_alloc`'s instrumented system
+//! allocator; it counts for the whole process, which is why this test is
+//! a binary of its own with a single test function that runs the cases
+//! one after the other.
+
+use std::alloc::System;
+
+use amble::prelude::*;
+use amble::scenario::Scenario;
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn load(rel: &str) -> Scenario {
+    let path = format!("{}/../scenarios/{rel}", env!("CARGO_MANIFEST_DIR"));
+    amble::scenario::load(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// Closed loop over `steps` cycles of `sc`; returns the heap allocations
+/// counted in each cycle after the first two (the first fills the
+/// buffers; the second is the first with a previous plan).
+fn allocations_per_cycle(
+    sc: &Scenario,
+    config: PlannerConfig,
+    device: DeviceModel,
+    steps: usize,
+) -> Vec<usize> {
+    let mut planner = Planner::new(config, device).expect("planner");
+    let dt = planner.config().sampling.dt;
+    let mut t = sc.task.t0;
+    let p0 = planner
+        .initial_point(&sc.task.initial, t, &sc.world)
+        .expect("initial state on the path");
+    let mut state = PlanningState {
+        t,
+        cartesian: p0.cartesian(),
+        frenet: Some(p0),
+        desired_speed: planner.desired_speed(&sc.task, &p0, t),
+    };
+    let (mut previous, mut out) = (Plan::default(), Plan::default());
+    let mut counts = Vec::new();
+    for step in 0..steps {
+        let region = Region::new(GLOBAL);
+        planner
+            .plan_into(&state, &sc.world, (step > 0).then_some(&previous), &mut out)
+            .expect("cycle");
+        let stats = region.change();
+        if step >= 2 {
+            counts.push(stats.allocations + stats.reallocations);
+        }
+        assert!(!out.trajectory.is_empty(), "{}: empty plan", sc.name);
+        std::mem::swap(&mut previous, &mut out);
+        t += dt;
+        let mut next = previous.sample_at(t).expect("plan covers the next step");
+        next.t = t;
+        state = PlanningState {
+            t,
+            cartesian: next.cartesian(),
+            frenet: Some(next),
+            desired_speed: planner.desired_speed(&sc.task, &next, t),
+        };
+    }
+    counts
+}
+
+#[test]
+fn a_warm_cycle_allocates_nothing() {
+    let walkway = load("walkway/corridor_pedestrians.toml");
+    let junction = load("commonroad/ZAM_Tjunction-1_100_T-1.xml");
+    let cases = [
+        (&walkway, amble::device::bundled_walker()),
+        (&junction, amble::device::bundled_vehicle()),
+    ];
+    let mut failures = Vec::new();
+    for method in [Method::Baseline, Method::Proposed] {
+        for (i, (sc, device)) in cases.iter().enumerate() {
+            let mut config = PlannerConfig::for_method(method);
+            config.polish = false;
+            let counts = allocations_per_cycle(sc, config, device.clone(), 25);
+            assert_eq!(counts.len(), 23);
+            // The walkway: zero in every warm cycle. The T-junction (14
+            // moving cars entering and leaving the collision region): still
+            // 1–3 blocks in about a quarter of the cycles, a buffer of the
+            // collision world's broad phase that grows (seen with
+            // `valgrind --tool=dhat`; not yet found). Bounded here so that
+            // a regression shows; the gap is in docs/PERFORMANCE.md.
+            let bound = if i == 0 { 0 } else { 3 };
+            if counts.iter().any(|&n| n > bound) {
+                failures.push(format!("{} {}: {counts:?}", sc.name, method.name()));
+            }
+        }
+    }
+    // what the polish adds (clarabel), reported only
+    for (sc, device) in &cases {
+        let counts = allocations_per_cycle(
+            sc,
+            PlannerConfig::for_method(Method::Proposed),
+            device.clone(),
+            8,
+        );
+        eprintln!(
+            "{} proposed with polish: {counts:?} allocations per cycle",
+            sc.name
+        );
+    }
+    assert!(
+        failures.is_empty(),
+        "allocations per warm cycle:\n{}",
+        failures.join("\n")
+    );
+}

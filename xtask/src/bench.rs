@@ -1,0 +1,393 @@
+//! `cargo xtask bench`: the criterion benches, then a cycle-time sweep over
+//! density levels for both methods on ZAM_Tjunction-1_100_T-1 (the peer's
+//! own bench scenario), the free-road vs junction cycle, and one row with
+//! every core; all of it into `bench.json` (docs/PERFORMANCE.md reads it).
+//!
+//! Method: a closed loop at the default density records the state and the
+//! previous plan of every step; each timed case replans a set of those
+//! states (the same states for every level) `reps` times with one planner
+//! per case, single-threaded, and reports the median and p95 over all those
+//! cycles, the median of every stage and the candidates per second.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use amble::prelude::*;
+use amble::scenario::Scenario;
+use amble::{Plan, StageTiming};
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The options of `cargo xtask bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Fewer states, repetitions and levels, criterion in quick mode.
+    #[arg(long)]
+    quick: bool,
+    /// Output file.
+    #[arg(long, default_value = "target/bench/bench.json")]
+    out: PathBuf,
+    /// Skip the criterion benches (the sweep only).
+    #[arg(long)]
+    no_criterion: bool,
+}
+
+const SCENARIO: &str = "scenarios/commonroad/ZAM_Tjunction-1_100_T-1.xml";
+
+/// One cycle input: the state and the plan it continues.
+#[derive(Clone)]
+struct Case {
+    step: usize,
+    state: PlanningState,
+    previous: Option<Plan>,
+    /// Obstacles within 15 m of the device.
+    near: usize,
+}
+
+#[derive(Serialize)]
+struct Row {
+    method: &'static str,
+    level: u32,
+    threads: usize,
+    candidates_per_cycle: f64,
+    cycles: usize,
+    cycle_ms_median: f64,
+    cycle_ms_p95: f64,
+    cycle_ms_min: f64,
+    cycle_ms_max: f64,
+    candidates_per_s: f64,
+    /// Sampling + conversion + feasibility only.
+    check_candidates_per_s: f64,
+    stages_us_median: Stages,
+}
+
+#[derive(Serialize, Default)]
+struct Stages {
+    sampling: f64,
+    regulation: f64,
+    refinement: f64,
+    conversion: f64,
+    feasibility: f64,
+    selection: f64,
+    polish: f64,
+}
+
+#[derive(Serialize)]
+struct NearObstacles {
+    method: &'static str,
+    free_step: usize,
+    free_obstacles_within_15m: usize,
+    free_ms_median: f64,
+    junction_step: usize,
+    junction_obstacles_within_15m: usize,
+    junction_ms_median: f64,
+    ratio: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    machine: String,
+    scenario: &'static str,
+    reps: usize,
+    states: Vec<usize>,
+    sweep: Vec<Row>,
+    near_obstacles: Vec<NearObstacles>,
+    criterion_ns_median: Vec<(String, f64)>,
+    peer: serde_json::Value,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    quantile(v, 0.5)
+}
+
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let i = ((v.len() - 1) as f64 * q).round() as usize;
+    v[i]
+}
+
+/// Closed loop at the default density: every step's input.
+fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
+    let device = amble::device::bundled_vehicle();
+    let mut planner = Planner::new(PlannerConfig::for_method(method), device)?;
+    let dt = planner.config().sampling.dt;
+    let mut t = sc.task.t0;
+    let p0 = planner.initial_point(&sc.task.initial, t, &sc.world)?;
+    let mut state = PlanningState {
+        t,
+        cartesian: p0.cartesian(),
+        frenet: Some(p0),
+        desired_speed: planner.desired_speed(&sc.task, &p0, t),
+    };
+    let mut previous: Option<Plan> = None;
+    let mut cases = Vec::new();
+    let steps = ((sc.task.goal.time.map_or(10.0, |w| w.end) - t) / dt) as usize;
+    for step in 0..steps.min(140) {
+        let c = &state.cartesian;
+        let near = sc
+            .world
+            .obstacles
+            .iter()
+            .filter_map(|o| o.state_at(state.t))
+            .filter(|o| (o.pose.x - c.x).hypot(o.pose.y - c.y) < 15.0)
+            .count();
+        cases.push(Case {
+            step,
+            state,
+            previous: previous.clone(),
+            near,
+        });
+        let plan = planner.plan(&state, &sc.world, previous.as_ref())?;
+        t += dt;
+        let Some(mut next) = plan.sample_at(t) else {
+            break;
+        };
+        next.t = t;
+        state = PlanningState {
+            t,
+            cartesian: next.cartesian(),
+            frenet: Some(next),
+            desired_speed: planner.desired_speed(&sc.task, &next, t),
+        };
+        previous = Some(plan);
+    }
+    Ok(cases)
+}
+
+/// Times `reps` cycles of every case with one planner; returns the cycle
+/// times (ms), the stage timings and the candidate counts.
+fn time_cases(
+    sc: &Scenario,
+    config: &PlannerConfig,
+    cases: &[&Case],
+    reps: usize,
+) -> Result<(Vec<f64>, Vec<StageTiming>, Vec<usize>)> {
+    let mut planner = Planner::new(config.clone(), amble::device::bundled_vehicle())?;
+    let mut out = Plan::default();
+    let (mut ms, mut stages, mut counts) = (Vec::new(), Vec::new(), Vec::new());
+    for case in cases {
+        // one untimed cycle warms this state's buffers
+        planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+        for _ in 0..reps {
+            let t = Instant::now();
+            planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            stages.push(out.timing);
+            counts.push(out.candidates.len());
+        }
+    }
+    Ok((ms, stages, counts))
+}
+
+fn stage_medians(stages: &[StageTiming]) -> Stages {
+    let m = |f: fn(&StageTiming) -> f64| median(&mut stages.iter().map(f).collect::<Vec<_>>());
+    Stages {
+        sampling: m(|s| s.sampling_us),
+        regulation: m(|s| s.regulation_us),
+        refinement: m(|s| s.refinement_us),
+        conversion: m(|s| s.conversion_us),
+        feasibility: m(|s| s.feasibility_us),
+        selection: m(|s| s.selection_us),
+        polish: m(|s| s.polish_us),
+    }
+}
+
+fn row(
+    method: Method,
+    level: u32,
+    threads: usize,
+    mut ms: Vec<f64>,
+    stages: &[StageTiming],
+    counts: &[usize],
+) -> Row {
+    let cand = counts.iter().sum::<usize>() as f64 / counts.len().max(1) as f64;
+    let check: Vec<f64> = stages
+        .iter()
+        .map(|s| s.sampling_us + s.conversion_us + s.feasibility_us)
+        .collect();
+    let mut check = check;
+    let check_med = median(&mut check);
+    let med = median(&mut ms);
+    Row {
+        method: method.name(),
+        level,
+        threads,
+        candidates_per_cycle: cand,
+        cycles: ms.len(),
+        cycle_ms_median: med,
+        cycle_ms_p95: quantile(&mut ms, 0.95),
+        cycle_ms_min: quantile(&mut ms, 0.0),
+        cycle_ms_max: quantile(&mut ms, 1.0),
+        candidates_per_s: cand / (med * 1e-3) * threads as f64,
+        check_candidates_per_s: cand / (check_med * 1e-6),
+        stages_us_median: stage_medians(stages),
+    }
+}
+
+/// Criterion medians from `target/criterion/**/new/estimates.json`.
+fn criterion_medians(dir: &Path) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.ends_with("new/estimates.json") {
+                let id = p
+                    .parent()
+                    .and_then(Path::parent)
+                    .and_then(|q| q.strip_prefix(dir).ok())
+                    .map(|q| q.display().to_string())
+                    .unwrap_or_default();
+                let v: Option<f64> = std::fs::read_to_string(&p)
+                    .ok()
+                    .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+                    .and_then(|j| j["median"]["point_estimate"].as_f64());
+                if let Some(v) = v {
+                    out.push((id, v));
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!(
+        "{cpu}, {} logical cores",
+        std::thread::available_parallelism().map_or(1, usize::from)
+    )
+}
+
+/// Runs the task.
+pub fn run(args: &Args, root: &Path) -> Result<()> {
+    if !args.no_criterion {
+        let mut cmd = std::process::Command::new(env!("CARGO"));
+        cmd.current_dir(root)
+            .args(["bench", "--workspace", "--locked", "--"]);
+        if args.quick {
+            cmd.arg("--quick");
+        }
+        let status = cmd.status().context("running cargo bench")?;
+        anyhow::ensure!(status.success(), "cargo bench failed: {status}");
+    }
+    let sc = amble::scenario::load(root.join(SCENARIO))?;
+    let (reps, stride, levels): (usize, usize, &[u32]) = if args.quick {
+        (2, 20, &[1, 2, 4])
+    } else {
+        (5, 7, &[0, 1, 2, 3, 4])
+    };
+    let mut sweep = Vec::new();
+    let mut near_obstacles = Vec::new();
+    let mut states = Vec::new();
+    for method in [Method::Baseline, Method::Proposed] {
+        let cases = record(&sc, method)?;
+        let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
+        states = picked.iter().map(|c| c.step).collect();
+        for &level in levels {
+            let cfg = PlannerConfig::at_density(method, level);
+            let (ms, stages, counts) = time_cases(&sc, &cfg, &picked, reps)?;
+            let r = row(method, level, 1, ms, &stages, &counts);
+            eprintln!(
+                "{:>8} level {level}: {:>7.0} candidates, median {:.3} ms (p95 {:.3}), {:.2e} candidates/s",
+                r.method,
+                r.candidates_per_cycle,
+                r.cycle_ms_median,
+                r.cycle_ms_p95,
+                r.candidates_per_s
+            );
+            sweep.push(r);
+        }
+        // every core, the largest level: independent planners, one per
+        // thread, over the same states (throughput, not one cycle's latency)
+        let level = *levels.last().unwrap_or(&2);
+        let cfg = PlannerConfig::at_density(method, level);
+        let threads = rayon::current_num_threads();
+        let wall = Instant::now();
+        let parts: Vec<_> = picked
+            .par_chunks(picked.len().div_ceil(threads).max(1))
+            .map(|chunk| time_cases(&sc, &cfg, chunk, reps))
+            .collect::<Result<_>>()?;
+        let elapsed = wall.elapsed().as_secs_f64();
+        let (mut ms, mut stages, mut counts) = (Vec::new(), Vec::new(), Vec::new());
+        for (a, b, c) in parts {
+            ms.extend(a);
+            stages.extend(b);
+            counts.extend(c);
+        }
+        let mut r = row(method, level, threads, ms, &stages, &counts);
+        // measured throughput over the wall clock (warm-up cycles included)
+        let cycles = (picked.len() * (reps + 1)) as f64;
+        r.candidates_per_s = r.candidates_per_cycle * cycles / elapsed;
+        sweep.push(r);
+
+        // free road vs the junction: the first state and the one with the
+        // most obstacles within 15 m (earliest on ties)
+        let free = &cases[0];
+        let junction = cases
+            .iter()
+            .max_by(|a, b| a.near.cmp(&b.near).then(b.step.cmp(&a.step)))
+            .unwrap_or(free);
+        let cfg = PlannerConfig::for_method(method);
+        let reps_near = if args.quick { 10 } else { 40 };
+        let (mut f, _, _) = time_cases(&sc, &cfg, &[free], reps_near)?;
+        let (mut j, _, _) = time_cases(&sc, &cfg, &[junction], reps_near)?;
+        let (fm, jm) = (median(&mut f), median(&mut j));
+        near_obstacles.push(NearObstacles {
+            method: method.name(),
+            free_step: free.step,
+            free_obstacles_within_15m: free.near,
+            free_ms_median: fm,
+            junction_step: junction.step,
+            junction_obstacles_within_15m: junction.near,
+            junction_ms_median: jm,
+            ratio: jm / fm,
+        });
+        eprintln!(
+            "{:>8}: free road (step {}) {fm:.3} ms, junction (step {}, {} obstacles within 15 m) {jm:.3} ms: {:.2}x",
+            method.name(),
+            free.step,
+            junction.step,
+            junction.near,
+            jm / fm
+        );
+    }
+    let peer = std::fs::read_to_string(root.join("docs/peer_bench.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .unwrap_or(serde_json::Value::Null);
+    let report = Report {
+        machine: machine(),
+        scenario: SCENARIO,
+        reps,
+        states,
+        sweep,
+        near_obstacles,
+        criterion_ns_median: criterion_medians(&root.join("target/criterion")),
+        peer,
+    };
+    if let Some(dir) = args.out.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&args.out, serde_json::to_string_pretty(&report)?)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
