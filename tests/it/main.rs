@@ -5,5 +5,7 @@
 mod architecture;
 mod closed_loop;
 mod common;
+mod fuzz_corpus;
 mod golden;
 mod inspect;
+mod malformed;

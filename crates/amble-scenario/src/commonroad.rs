@@ -342,6 +342,23 @@ impl<'a, 'i> Reader<'a, 'i> {
         Ok(pts)
     }
 
+    /// A lanelet bound: at least 2 points, not crossing itself.
+    fn bound(&self, n: Node<'a, 'i>, o: Owner) -> Result<Vec<[f64; 2]>> {
+        let pts = self.points(n, o, 2)?;
+        match geom::self_crossing(&pts) {
+            None => Ok(pts),
+            Some((first, second)) => Err(Error::SelfIntersecting {
+                file: self.file.to_owned(),
+                line: self.line(n),
+                element: o.element.to_owned(),
+                id: o.id,
+                bound: tag(n).to_owned(),
+                first,
+                second,
+            }),
+        }
+    }
+
     fn document(&mut self) -> Result<Parsed> {
         let root = self.doc.root_element();
         let root_line = self.line(root);
@@ -589,8 +606,8 @@ impl<'a, 'i> Reader<'a, 'i> {
         for c in elements(n) {
             let name = tag(c);
             match name {
-                "leftBound" => left = Some(self.points(c, o, 2)?),
-                "rightBound" => right = Some(self.points(c, o, 2)?),
+                "leftBound" => left = Some(self.bound(c, o)?),
+                "rightBound" => right = Some(self.bound(c, o)?),
                 "predecessor" | "successor" => {
                     let r = self.int_attr(c, "ref", o)?;
                     let child = if name == "predecessor" {

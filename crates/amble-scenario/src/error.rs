@@ -177,6 +177,25 @@ pub enum Error {
         /// Points needed.
         min: usize,
     },
+    /// A lanelet bound crosses itself (its lane would have no well-defined
+    /// inside).
+    #[error("{file}:{line}: {}: <{bound}> crosses itself (segment {first} and segment {second}, 0-based)", who(element, *id))]
+    SelfIntersecting {
+        /// Source name.
+        file: String,
+        /// Line of the polyline element.
+        line: u32,
+        /// The owner (`lanelet`).
+        element: String,
+        /// Its id, if it has one.
+        id: Option<i64>,
+        /// The polyline's tag (`leftBound`, `rightBound`).
+        bound: String,
+        /// The earlier of the two crossing segments.
+        first: usize,
+        /// The later one.
+        second: usize,
+    },
     /// An element this reader does not know (and so cannot be sure carries
     /// no data).
     #[error("{file}:{line}: {}: unknown element <{child}>", who(element, *id))]
