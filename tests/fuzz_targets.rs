@@ -324,8 +324,9 @@ pub fn point_values(p: &TrajectoryPoint) -> [f64; 17] {
 }
 
 /// Checks what the issue asks of any plan: every number of the trajectory
-/// finite; an emergency stop that brakes within the device's limit (when
-/// the start itself is within it); the status consistent with the selection.
+/// finite; an emergency stop that brakes and jerks within the device's
+/// limits and never rolls backwards; the status consistent with the
+/// selection.
 ///
 /// # Panics
 /// When one of these fails.
@@ -344,16 +345,22 @@ pub fn check_plan(planner: &Planner, state: &PlanningState, plan: &Plan) {
         PlanStatus::Ok => assert!(plan.selected.is_some()),
         PlanStatus::Emergency => {
             assert!(plan.selected.is_none());
-            let brake = planner.device().limits.brake_limit();
-            let s_dd0 = plan.trajectory[0].s_dd;
-            if s_dd0 >= -brake {
-                for p in &plan.trajectory {
-                    assert!(
-                        p.s_dd >= -brake * (1.0 + 1e-9) - 1e-9,
-                        "emergency s_dd {} beyond the brake limit {brake} (state {state:?})",
-                        p.s_dd
-                    );
-                }
+            let limits = &planner.device().limits;
+            let brake = limits.brake_limit();
+            let jerk = limits.j_long_max.unwrap_or(f64::INFINITY);
+            let tol = |limit: f64| limit * (1.0 + 1e-9) + 1e-9;
+            for p in &plan.trajectory {
+                assert!(
+                    -p.s_dd <= tol(brake),
+                    "emergency deceleration {} beyond the brake limit {brake} ({state:?})",
+                    -p.s_dd
+                );
+                assert!(
+                    p.s_ddd.abs() <= tol(jerk),
+                    "emergency jerk {} beyond the limit {jerk} ({state:?})",
+                    p.s_ddd
+                );
+                assert!(p.s_d >= -1e-9, "emergency stop reverses ({state:?})");
             }
         }
         #[expect(unreachable_patterns, reason = "PlanStatus is non_exhaustive")]

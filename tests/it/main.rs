@@ -9,3 +9,4 @@ mod fuzz_corpus;
 mod golden;
 mod inspect;
 mod malformed;
+mod robustness;

@@ -528,6 +528,15 @@ impl Planner {
     /// keeping to `ṡ = 0` over `T = max(2ṡ0/a_b, t_min)` (peak deceleration
     /// 0.75 a_b), or, if that exceeds the horizon H, to
     /// `ṡ1 = ṡ0 − 0.95 a_b H/1.5` at H; the lateral offset is held.
+    ///
+    /// From a start with acceleration that stop can brake harder than
+    /// `a_b`, exceed the jerk limit or roll backwards, so it is the first of
+    /// a few options (the same stop over longer times up to H, then gentler
+    /// partial stops at H); the first that keeps `s̈ ≥ −a_b`, `|s⃛| ≤ j_max`
+    /// and `ṡ ≥ 0` is taken. When none does (a start outside the limits,
+    /// or standing with a negative acceleration), the options are tried
+    /// again from the start with `s̈0 = 0`, and the least violating of all
+    /// is taken.
     fn emergency(
         &mut self,
         start: &FrenetStart,
@@ -538,6 +547,7 @@ impl Planner {
     ) {
         let cfg = &self.config.sampling;
         let a = self.device.limits.brake_limit().max(1e-3);
+        let jerk = self.device.limits.j_long_max.unwrap_or(f64::INFINITY);
         // the quartic's peak deceleration is 1.5·Δv/T (for s̈0 = 0): stop in
         // T = 2ṡ0/a (0.75 a), or, when that is longer than the horizon, shed
         // as much speed as 0.95 a allows within it
@@ -550,16 +560,60 @@ impl Planner {
                 (start.s_d - 0.95 * a * cfg.horizon / 1.5).max(0.0),
             )
         };
-        self.specs.clear();
-        self.specs.push(CandidateSpec {
-            t_end: t_stop,
+        let spec = |t_end: f64, s_d1: f64| CandidateSpec {
+            t_end,
             longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: 0.0 },
             d_end: start.d,
             index: [u16::MAX; 3],
-        });
-        let ok =
-            amble_sampling::fill(&mut self.scratch, cfg.grid(), start, &self.specs, mode).is_ok();
-        if ok {
+        };
+        self.specs.clear();
+        self.specs.push(spec(t_stop, s_d1));
+        for k in 1..=6 {
+            let t_end = t_stop + (cfg.horizon - t_stop) * f64::from(k) / 6.0;
+            self.specs.push(spec(t_end, s_d1));
+        }
+        for f in [0.75, 0.5, 0.25] {
+            let shed = f * 0.95 * a * cfg.horizon / 1.5;
+            self.specs
+                .push(spec(cfg.horizon, (start.s_d - shed).max(0.0)));
+        }
+        // how far a row leaves the limits (0 within them)
+        let violation = |b: &CandidateBatch, c: usize| {
+            b.row(c).fold(0.0_f64, |v, i| {
+                let over = (-b.s_dd[i] - a).max(b.s_ddd[i].abs() - jerk).max(-b.s_d[i]);
+                if over.is_nan() {
+                    f64::INFINITY
+                } else {
+                    v.max(over)
+                }
+            })
+        };
+        let level_start = FrenetStart {
+            s_dd: 0.0,
+            ..*start
+        };
+        let mut best: Option<(f64, bool, usize)> = None;
+        for (level, from) in [(false, start), (true, &level_start)] {
+            if best.is_some_and(|(v, _, _)| v <= 1e-9) {
+                break;
+            }
+            if amble_sampling::fill(&mut self.scratch, cfg.grid(), from, &self.specs, mode).is_ok()
+            {
+                for c in 0..self.scratch.len() {
+                    let v = violation(&self.scratch, c);
+                    if best.is_none_or(|(b, _, _)| v < b - 1e-9) {
+                        best = Some((v, level, c));
+                    }
+                }
+            }
+        }
+        let Some((_, level, c)) = best else {
+            out.clear();
+            return;
+        };
+        let from = if level { &level_start } else { start };
+        let spec = [self.specs[c]];
+        if amble_sampling::fill(&mut self.scratch, cfg.grid(), from, &spec, mode).is_ok() {
             amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
             write_row(&self.scratch, 0, t0, out);
         } else {
