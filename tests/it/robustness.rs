@@ -209,6 +209,26 @@ fn off_path_states_plan_or_are_refused_clearly() {
     }
 }
 
+#[test]
+fn a_reversed_heading_is_refused_with_its_own_error() {
+    let world = straight(Vec::new());
+    for method in METHODS {
+        let mut planner = planner(method);
+        for (theta, v) in [(std::f64::consts::PI, 0.8), (-2.0, 0.0), (1.6, 0.5)] {
+            match planner.plan(&state(5.0, 0.0, theta, v, 0.0), &world, None) {
+                Err(PlanError::HeadingReversed { s, delta_deg }) => {
+                    assert!((s - 5.0).abs() < 1e-6, "{method:?}: s = {s}");
+                    approx::assert_abs_diff_eq!(delta_deg, theta.to_degrees(), epsilon = 1e-6);
+                }
+                other => panic!("{method:?} theta {theta}: {other:?}"),
+            }
+        }
+        // 80° off still plans
+        let s = state(5.0, 0.0, 80f64.to_radians(), 0.5, 0.0);
+        plan_checked(&mut planner, &s, &world).expect("80° off plans");
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 

@@ -57,6 +57,19 @@ pub enum PlanError {
     /// The state cannot be expressed on the reference path.
     #[error("state is off the reference path: {0}")]
     OffPath(#[from] amble_path::Error),
+    /// A projected state (no Frenet point given) faces 90° or more away
+    /// from the path's direction: the planner only moves along the path,
+    /// so it cannot start from there (a plan would begin at rest, facing
+    /// the wrong way).
+    #[error(
+        "state is off the reference path: heading is {delta_deg:.1}° off the path's direction at s = {s:.3} m (must be within ±90°)"
+    )]
+    HeadingReversed {
+        /// Arc length of the projection, m.
+        s: f64,
+        /// Heading minus the path's heading, wrapped to (−180°, 180°].
+        delta_deg: f64,
+    },
 }
 
 /// The input of one cycle.
@@ -254,9 +267,11 @@ impl Planner {
     /// One planning cycle written into `out` (its buffers are reused).
     ///
     /// # Errors
-    /// [`PlanError::NonFiniteState`] for a NaN/inf input and
+    /// [`PlanError::NonFiniteState`] for a NaN/inf input,
     /// [`PlanError::OffPath`] when the state has no Frenet coordinates (on
-    /// the far side of a tight curve's centre). Everything the cycle finds
+    /// the far side of a tight curve's centre) and
+    /// [`PlanError::HeadingReversed`] when, without a Frenet point, it faces
+    /// away from the path. Everything the cycle finds
     /// is an outcome in `out.status`, never an error.
     pub fn plan_into(
         &mut self,
@@ -291,7 +306,17 @@ impl Planner {
                 ])?;
                 p
             }
-            None => self.initial_point(c, state.t, world)?,
+            None => {
+                let p = self.initial_point(c, state.t, world)?;
+                let dth = amble_path::wrap_angle(c.theta - world.reference.eval(p.s).theta);
+                if dth.cos() <= 0.0 {
+                    return Err(PlanError::HeadingReversed {
+                        s: p.s,
+                        delta_deg: dth.to_degrees(),
+                    });
+                }
+                p
+            }
         };
         let start = FrenetStart {
             s: p0.s,
