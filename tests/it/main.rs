@@ -5,5 +5,8 @@
 mod architecture;
 mod closed_loop;
 mod common;
+mod fuzz_corpus;
 mod golden;
 mod inspect;
+mod malformed;
+mod robustness;
