@@ -10,6 +10,9 @@ use amble::{Method, PlanError, PlanStatus, Planner, PlanningState};
 use amble_tests::fuzz_targets::{check_plan, small_config};
 use proptest::prelude::*;
 
+/// Sets one field of a state.
+type Edit = fn(&mut PlanningState, f64);
+
 const METHODS: [Method; 2] = [Method::Baseline, Method::Proposed];
 
 fn planner(method: Method) -> Planner {
@@ -97,7 +100,7 @@ fn every_non_finite_state_field_is_refused_naming_it() {
             .expect("on the path");
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut cases: Vec<(&str, PlanningState)> = Vec::new();
-            let edits: [(&str, fn(&mut PlanningState, f64)); 16] = [
+            let edits: [(&str, Edit); 16] = [
                 ("t", |s, v| s.t = v),
                 ("x", |s, v| s.cartesian.x = v),
                 ("y", |s, v| s.cartesian.y = v),
