@@ -24,8 +24,11 @@ pub const SOURCE_TOML: &str = "fuzz-input.toml";
 /// Separates the profile TOML from the URDF text in the `device` target.
 pub const DEVICE_SEPARATOR: u8 = 0;
 
+/// A target body: one input, a panic on a broken invariant.
+pub type Target = fn(&[u8]);
+
 /// The four targets, by the name of their `fuzz/corpus/` folder.
-pub const TARGETS: [(&str, fn(&[u8])); 4] = [
+pub const TARGETS: [(&str, Target); 4] = [
     ("commonroad", commonroad),
     ("walkway", walkway),
     ("device", device),

@@ -135,6 +135,18 @@ fn dependency_edges_match_architecture_md() {
 }
 
 #[test]
+fn no_package_depends_on_the_test_library_outside_its_tests() {
+    // "amble-tests is a dev-dependency only"
+    let ws = workspace();
+    for (name, p) in &ws.packages {
+        assert!(
+            !p.deps.contains("amble-tests"),
+            "`{name}` depends on amble-tests"
+        );
+    }
+}
+
+#[test]
 fn only_amble_scenario_parses_scenario_files() {
     // "the only crate that parses scenario files": roxmltree (CommonRoad
     // XML) is a direct dependency of amble-scenario alone

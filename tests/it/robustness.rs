@@ -86,6 +86,9 @@ fn plan_checked(
     }
 }
 
+/// Sets one field of a state.
+type Edit = fn(&mut PlanningState, f64);
+
 #[test]
 fn every_non_finite_state_field_is_refused_naming_it() {
     let world = straight(Vec::new());
@@ -97,7 +100,7 @@ fn every_non_finite_state_field_is_refused_naming_it() {
             .expect("on the path");
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut cases: Vec<(&str, PlanningState)> = Vec::new();
-            let edits: [(&str, fn(&mut PlanningState, f64)); 16] = [
+            let edits: [(&str, Edit); 16] = [
                 ("t", |s, v| s.t = v),
                 ("x", |s, v| s.cartesian.x = v),
                 ("y", |s, v| s.cartesian.y = v),

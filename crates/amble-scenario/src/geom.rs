@@ -192,6 +192,28 @@ pub(crate) fn dedup_near(points: &[[f64; 2]], tol: f64) -> Vec<[f64; 2]> {
     out
 }
 
+/// The first pair of non-adjacent segments `(i, j)`, `i < j`, of an open
+/// polyline that properly cross (segment `i` runs from point `i` to
+/// `i + 1`; each segment's end points lie strictly on both sides of the
+/// other's line), or `None`. Touching and collinear overlaps are not
+/// crossings: repeated points in real bounds make adjacent-but-one segments
+/// touch. O(n²) in the points; bounds are short.
+pub(crate) fn self_crossing(p: &[[f64; 2]]) -> Option<(usize, usize)> {
+    fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    }
+    let n = p.len();
+    for i in 0..n.saturating_sub(1) {
+        for j in i + 2..n - 1 {
+            let (a, b, c, d) = (p[i], p[i + 1], p[j], p[j + 1]);
+            if orient(a, b, c) * orient(a, b, d) < 0.0 && orient(c, d, a) * orient(c, d, b) < 0.0 {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,26 +264,16 @@ mod tests {
         let p = [[0.0, 0.0], [0.01, 0.0], [1.0, 0.0], [1.001, 0.0]];
         assert_eq!(dedup_near(&p, 0.05), vec![[0.0, 0.0], [1.001, 0.0]]);
     }
-}
 
-/// The first pair of non-adjacent segments `(i, j)`, `i < j`, of an open
-/// polyline that properly cross (segment `i` runs from point `i` to
-/// `i + 1`; each segment's end points lie strictly on both sides of the
-/// other's line), or `None`. Touching and collinear overlaps are not
-/// crossings: repeated points in real bounds make adjacent-but-one segments
-/// touch. O(n²) in the points; bounds are short.
-pub(crate) fn self_crossing(p: &[[f64; 2]]) -> Option<(usize, usize)> {
-    fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    #[test]
+    fn self_crossing_finds_a_loop_but_not_touching_or_repeated_points() {
+        let looped = [[0.0, 0.0], [10.0, 0.0], [5.0, -1.0], [5.0, 1.0]];
+        assert_eq!(self_crossing(&looped), Some((0, 2)));
+        let repeated = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert_eq!(self_crossing(&repeated), None);
+        let zigzag = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]];
+        assert_eq!(self_crossing(&zigzag), None);
+        assert_eq!(self_crossing(&[[0.0, 0.0]]), None);
+        assert_eq!(self_crossing(&[]), None);
     }
-    let n = p.len();
-    for i in 0..n.saturating_sub(1) {
-        for j in i + 2..n - 1 {
-            let (a, b, c, d) = (p[i], p[i + 1], p[j], p[j + 1]);
-            if orient(a, b, c) * orient(a, b, d) < 0.0 && orient(c, d, a) * orient(c, d, b) < 0.0 {
-                return Some((i, j));
-            }
-        }
-    }
-    None
 }
