@@ -24,7 +24,7 @@ pub const SOURCE_TOML: &str = "fuzz-input.toml";
 /// Separates the profile TOML from the URDF text in the `device` target.
 pub const DEVICE_SEPARATOR: u8 = 0;
 
-/// A fuzz target: bytes in, a panic on a violated property.
+/// A target body: one input, a panic on a broken invariant.
 pub type Target = fn(&[u8]);
 
 /// The four targets, by the name of their `fuzz/corpus/` folder.

@@ -89,6 +89,9 @@ fn plan_checked(
     }
 }
 
+/// Sets one field of a state.
+type Edit = fn(&mut PlanningState, f64);
+
 #[test]
 fn every_non_finite_state_field_is_refused_naming_it() {
     let world = straight(Vec::new());

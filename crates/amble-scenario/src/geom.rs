@@ -264,4 +264,16 @@ mod tests {
         let p = [[0.0, 0.0], [0.01, 0.0], [1.0, 0.0], [1.001, 0.0]];
         assert_eq!(dedup_near(&p, 0.05), vec![[0.0, 0.0], [1.001, 0.0]]);
     }
+
+    #[test]
+    fn self_crossing_finds_a_loop_but_not_touching_or_repeated_points() {
+        let looped = [[0.0, 0.0], [10.0, 0.0], [5.0, -1.0], [5.0, 1.0]];
+        assert_eq!(self_crossing(&looped), Some((0, 2)));
+        let repeated = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert_eq!(self_crossing(&repeated), None);
+        let zigzag = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]];
+        assert_eq!(self_crossing(&zigzag), None);
+        assert_eq!(self_crossing(&[[0.0, 0.0]]), None);
+        assert_eq!(self_crossing(&[]), None);
+    }
 }
