@@ -10,9 +10,6 @@ use amble::{Method, PlanError, PlanStatus, Planner, PlanningState};
 use amble_tests::fuzz_targets::{check_plan, small_config};
 use proptest::prelude::*;
 
-/// Sets one field of a state.
-type Edit = fn(&mut PlanningState, f64);
-
 const METHODS: [Method; 2] = [Method::Baseline, Method::Proposed];
 
 fn planner(method: Method) -> Planner {
