@@ -225,3 +225,60 @@ fn the_same_run_twice_gives_the_same_files() {
         }
     }
 }
+
+/// `FeasibilityMode::CheapestFirst` checks a fraction of the candidates
+/// but selects the same one as checking them all: the executed runs are
+/// bit-identical, both methods, on a walkway and on a T-junction.
+#[test]
+fn checking_only_the_cheapest_selects_the_same_plans() {
+    use amble::{FeasibilityMode, Planner, PlannerConfig};
+    let sim = SimConfig {
+        max_steps: Some(40),
+        ..SimConfig::default()
+    };
+    for name in [
+        "walkway/corridor_pedestrians.toml",
+        "commonroad/ZAM_Tjunction-1_100_T-1.xml",
+    ] {
+        let sc = scenario(name);
+        for method in [Method::Baseline, Method::Proposed] {
+            let go = |mode| {
+                let mut cfg = PlannerConfig::for_method(method);
+                cfg.feasibility_mode = mode;
+                let mut planner =
+                    Planner::new(cfg, crate::common::default_device(&sc)).expect("planner");
+                amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("run")
+            };
+            let (all, cheap) = (go(FeasibilityMode::All), go(FeasibilityMode::CheapestFirst));
+            assert_eq!(
+                all.executed.len(),
+                cheap.executed.len(),
+                "{name} {}",
+                method.name()
+            );
+            for (a, b) in all.executed.iter().zip(&cheap.executed) {
+                assert_eq!(
+                    format!("{:?}", a.point),
+                    format!("{:?}", b.point),
+                    "{name} {} step {}",
+                    method.name(),
+                    a.step
+                );
+            }
+            // and it did check fewer
+            let checked = |r: &RunResult| -> usize {
+                r.plans
+                    .iter()
+                    .map(|p| p.candidates.iter().filter(|c| c.checked).count())
+                    .sum()
+            };
+            assert!(
+                checked(&cheap) < checked(&all),
+                "{name} {}: {} vs {}",
+                method.name(),
+                checked(&cheap),
+                checked(&all)
+            );
+        }
+    }
+}

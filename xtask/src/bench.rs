@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use amble::prelude::*;
 use amble::scenario::Scenario;
-use amble::{Plan, StageTiming};
+use amble::{FeasibilityMode, Plan, StageTiming};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -48,6 +48,9 @@ struct Case {
 #[derive(Serialize)]
 struct Row {
     method: &'static str,
+    /// `all` (every candidate checked, the experiments) or
+    /// `cheapest_first` (only until the winner, a device).
+    feasibility_mode: &'static str,
     level: u32,
     threads: usize,
     candidates_per_cycle: f64,
@@ -76,6 +79,7 @@ struct Stages {
 #[derive(Serialize)]
 struct NearObstacles {
     method: &'static str,
+    feasibility_mode: &'static str,
     free_step: usize,
     free_obstacles_within_15m: usize,
     free_ms_median: f64,
@@ -183,6 +187,21 @@ fn time_cases(
     Ok((ms, stages, counts))
 }
 
+fn print_row(r: &Row) {
+    eprintln!(
+        "{:>8} {:>14} level {} ({} thread(s)): {:>7.0} candidates, median {:.3} ms (p95 {:.3}), {:.2e} candidates/s, check {:.2e} candidates/s",
+        r.method,
+        r.feasibility_mode,
+        r.level,
+        r.threads,
+        r.candidates_per_cycle,
+        r.cycle_ms_median,
+        r.cycle_ms_p95,
+        r.candidates_per_s,
+        r.check_candidates_per_s
+    );
+}
+
 fn stage_medians(stages: &[StageTiming]) -> Stages {
     let m = |f: fn(&StageTiming) -> f64| median(&mut stages.iter().map(f).collect::<Vec<_>>());
     Stages {
@@ -196,8 +215,23 @@ fn stage_medians(stages: &[StageTiming]) -> Stages {
     }
 }
 
+fn mode_name(mode: FeasibilityMode) -> &'static str {
+    match mode {
+        FeasibilityMode::All => "all",
+        FeasibilityMode::CheapestFirst => "cheapest_first",
+    }
+}
+
+fn config(method: Method, level: u32, mode: FeasibilityMode) -> PlannerConfig {
+    let mut c = PlannerConfig::at_density(method, level);
+    c.feasibility_mode = mode;
+    c
+}
+
+#[expect(clippy::too_many_arguments, reason = "one row's figures")]
 fn row(
     method: Method,
+    mode: FeasibilityMode,
     level: u32,
     threads: usize,
     mut ms: Vec<f64>,
@@ -214,6 +248,7 @@ fn row(
     let med = median(&mut ms);
     Row {
         method: method.name(),
+        feasibility_mode: mode_name(mode),
         level,
         threads,
         candidates_per_cycle: cand,
@@ -301,24 +336,20 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         let cases = record(&sc, method)?;
         let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
         states = picked.iter().map(|c| c.step).collect();
-        for &level in levels {
-            let cfg = PlannerConfig::at_density(method, level);
-            let (ms, stages, counts) = time_cases(&sc, &cfg, &picked, reps)?;
-            let r = row(method, level, 1, ms, &stages, &counts);
-            eprintln!(
-                "{:>8} level {level}: {:>7.0} candidates, median {:.3} ms (p95 {:.3}), {:.2e} candidates/s",
-                r.method,
-                r.candidates_per_cycle,
-                r.cycle_ms_median,
-                r.cycle_ms_p95,
-                r.candidates_per_s
-            );
-            sweep.push(r);
+        for mode in [FeasibilityMode::All, FeasibilityMode::CheapestFirst] {
+            for &level in levels {
+                let cfg = config(method, level, mode);
+                let (ms, stages, counts) = time_cases(&sc, &cfg, &picked, reps)?;
+                let r = row(method, mode, level, 1, ms, &stages, &counts);
+                print_row(&r);
+                sweep.push(r);
+            }
         }
         // every core, the largest level: independent planners, one per
         // thread, over the same states (throughput, not one cycle's latency)
         let level = *levels.last().unwrap_or(&2);
-        let cfg = PlannerConfig::at_density(method, level);
+        let mode = FeasibilityMode::CheapestFirst;
+        let cfg = config(method, level, mode);
         let threads = rayon::current_num_threads();
         let wall = Instant::now();
         let parts: Vec<_> = picked
@@ -332,42 +363,57 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
             stages.extend(b);
             counts.extend(c);
         }
-        let mut r = row(method, level, threads, ms, &stages, &counts);
+        let mut r = row(method, mode, level, threads, ms, &stages, &counts);
         // measured throughput over the wall clock (warm-up cycles included)
         let cycles = (picked.len() * (reps + 1)) as f64;
         r.candidates_per_s = r.candidates_per_cycle * cycles / elapsed;
+        print_row(&r);
         sweep.push(r);
 
-        // free road vs the junction: the first state and the one with the
-        // most obstacles within 15 m (earliest on ties)
-        let free = &cases[0];
+        // free road vs the junction: the state with the fewest obstacles
+        // within 15 m (earliest on ties) and the one nearest to the middle
+        // of the junction, the sharpest point of the route's reference path
+        let free = cases
+            .iter()
+            .min_by(|a, b| a.near.cmp(&b.near).then(a.step.cmp(&b.step)))
+            .context("no cycles recorded")?;
+        let path = &sc.world.reference;
+        let s_turn = (0..=2000)
+            .map(|i| path.length() * f64::from(i) / 2000.0)
+            .max_by(|a, b| path.eval(*a).kappa.abs().total_cmp(&path.eval(*b).kappa.abs()))
+            .unwrap_or(0.0);
+        let s_of = |c: &Case| c.state.frenet.map_or(f64::INFINITY, |p| p.s);
         let junction = cases
             .iter()
-            .max_by(|a, b| a.near.cmp(&b.near).then(b.step.cmp(&a.step)))
+            .min_by(|a, b| (s_of(a) - s_turn).abs().total_cmp(&(s_of(b) - s_turn).abs()))
             .unwrap_or(free);
-        let cfg = PlannerConfig::for_method(method);
         let reps_near = if args.quick { 10 } else { 40 };
-        let (mut f, _, _) = time_cases(&sc, &cfg, &[free], reps_near)?;
-        let (mut j, _, _) = time_cases(&sc, &cfg, &[junction], reps_near)?;
-        let (fm, jm) = (median(&mut f), median(&mut j));
-        near_obstacles.push(NearObstacles {
-            method: method.name(),
-            free_step: free.step,
-            free_obstacles_within_15m: free.near,
-            free_ms_median: fm,
-            junction_step: junction.step,
-            junction_obstacles_within_15m: junction.near,
-            junction_ms_median: jm,
-            ratio: jm / fm,
-        });
-        eprintln!(
-            "{:>8}: free road (step {}) {fm:.3} ms, junction (step {}, {} obstacles within 15 m) {jm:.3} ms: {:.2}x",
-            method.name(),
-            free.step,
-            junction.step,
-            junction.near,
-            jm / fm
-        );
+        for mode in [FeasibilityMode::All, FeasibilityMode::CheapestFirst] {
+            let cfg = config(method, 2, mode);
+            let (mut f, _, _) = time_cases(&sc, &cfg, &[free], reps_near)?;
+            let (mut j, _, _) = time_cases(&sc, &cfg, &[junction], reps_near)?;
+            let (fm, jm) = (median(&mut f), median(&mut j));
+            eprintln!(
+                "{:>8} ({}): free road (step {}) {fm:.3} ms, junction (step {}, {} obstacles within 15 m) {jm:.3} ms: {:.2}x",
+                method.name(),
+                mode_name(mode),
+                free.step,
+                junction.step,
+                junction.near,
+                jm / fm
+            );
+            near_obstacles.push(NearObstacles {
+                method: method.name(),
+                feasibility_mode: mode_name(mode),
+                free_step: free.step,
+                free_obstacles_within_15m: free.near,
+                free_ms_median: fm,
+                junction_step: junction.step,
+                junction_obstacles_within_15m: junction.near,
+                junction_ms_median: jm,
+                ratio: jm / fm,
+            });
+        }
     }
     let peer = std::fs::read_to_string(root.join("docs/peer_bench.json"))
         .ok()

@@ -164,8 +164,29 @@ impl Checker {
             out.feasible = n;
             return;
         }
+        self.prepare(batch, world, t0);
+        for c in 0..n {
+            let set = self.candidate(batch, world, c);
+            out.per_candidate[c] = set;
+            for r in set.iter() {
+                out.counts[r.index()] += 1;
+            }
+            if set.is_empty() {
+                out.feasible += 1;
+            }
+        }
+    }
+
+    /// Places the obstacles for `batch` (the first half of
+    /// [`check`](Self::check)); then [`check_candidate`](Self::check_candidate)
+    /// checks single candidates of that batch, e.g. the cheapest first until
+    /// one passes, when only the winner's feasibility is needed.
+    pub fn prepare(&mut self, batch: &CandidateBatch, world: &World, t0: f64) {
+        if batch.is_empty() || batch.samples == 0 {
+            return;
+        }
         if self.active.contains(Reason::Collision) {
-            let points = (0..n)
+            let points = (0..batch.len())
                 .filter(|&c| batch.converted[c])
                 .flat_map(|c| batch.row(c))
                 .map(|i| [batch.x[i], batch.y[i]]);
@@ -177,16 +198,16 @@ impl Checker {
                 self.collision.build(world, t0, grid, Some(region));
             }
         }
-        for c in 0..n {
-            let set = self.candidate(batch, world, c);
-            out.per_candidate[c] = set;
-            for r in set.iter() {
-                out.counts[r.index()] += 1;
-            }
-            if set.is_empty() {
-                out.feasible += 1;
-            }
+    }
+
+    /// The failed reasons of candidate `c` of the batch last
+    /// [`prepare`](Self::prepare)d (empty past the end of the batch).
+    #[must_use]
+    pub fn check_candidate(&self, batch: &CandidateBatch, world: &World, c: usize) -> ReasonSet {
+        if c >= batch.len() || batch.samples == 0 {
+            return ReasonSet::EMPTY;
         }
+        self.candidate(batch, world, c)
     }
 
     /// The failed reasons of candidate `c`.
@@ -286,6 +307,19 @@ impl Checker {
                 return false;
             }
             let (sn, cs) = b.heading_offset[i].sin_cos();
+            // the turned footprint's box in the path frame against the
+            // tightest bounds over its s-range: passes without a look-up
+            // per vertex (a car's disc never fits in its lane)
+            let (mut s_lo, mut s_hi, mut d_lo, mut d_hi) = (s, s, d, d);
+            for v in self.footprint.vertices() {
+                let (s_v, d_v) = (s + v[0] * cs - v[1] * sn, d + v[0] * sn + v[1] * cs);
+                (s_lo, s_hi) = (s_lo.min(s_v), s_hi.max(s_v));
+                (d_lo, d_hi) = (d_lo.min(d_v), d_hi.max(d_v));
+            }
+            let (right, left) = tightest_bounds(&world.corridor, s_lo, s_hi);
+            if le(right + m, d_lo) && le(d_hi, left - m) {
+                return false;
+            }
             self.footprint.vertices().iter().any(|v| {
                 let d_v = d + v[0] * sn + v[1] * cs;
                 let s_v = s + v[0] * cs - v[1] * sn;
@@ -341,10 +375,8 @@ fn tightest_bounds(corridor: &Corridor, lo: f64, hi: f64) -> (f64, f64) {
     let (r0, l0) = corridor.bounds(lo);
     let (r1, l1) = corridor.bounds(hi);
     let (mut right, mut left) = (r0.max(r1), l0.min(l1));
-    let (ss, rs, ls) = corridor.samples();
-    let from = ss.partition_point(|&v| v <= lo);
-    let to = ss.partition_point(|&v| v < hi);
-    for k in from..to.max(from) {
+    let (_, rs, ls) = corridor.samples();
+    for k in corridor.samples_between(lo, hi) {
         right = right.max(rs[k]);
         left = left.min(ls[k]);
     }

@@ -464,6 +464,31 @@ impl Corridor {
         )
     }
 
+    /// Indices of the samples with `lo < s_i < hi` (the bucket look-up of
+    /// [`bounds`](Self::bounds); empty when `hi ≤ lo`).
+    #[must_use]
+    pub fn samples_between(&self, lo: f64, hi: f64) -> std::ops::Range<usize> {
+        let n = self.s.len();
+        let from = if lo < self.s[0] {
+            0
+        } else if lo >= self.s[n - 1] {
+            n
+        } else {
+            self.index.upper(&self.s, lo)
+        };
+        let mut to = if hi > self.s[n - 1] {
+            n
+        } else if hi <= self.s[0] {
+            0
+        } else {
+            self.index.upper(&self.s, hi)
+        };
+        while to > from && self.s[to - 1] >= hi {
+            to -= 1;
+        }
+        from..to.max(from)
+    }
+
     /// Centre `d_c(s)` of the corridor.
     #[must_use]
     pub fn centre(&self, s: f64) -> f64 {
@@ -627,6 +652,10 @@ mod tests {
                 };
                 prop_assert_eq!(got.0.to_bits(), want.0.to_bits(), "x = {}", x);
                 prop_assert_eq!(got.1.to_bits(), want.1.to_bits(), "x = {}", x);
+                // the samples strictly inside (x − 1, x + 0.5)
+                let (lo, hi) = (x - 1.0, x + 0.5);
+                let want = s.partition_point(|&v| v <= lo)..s.partition_point(|&v| v < hi);
+                prop_assert_eq!(c.samples_between(lo, hi), want.start..want.end.max(want.start));
             }
         }
     }

@@ -131,6 +131,25 @@ impl Default for PredictionConfig {
     }
 }
 
+/// Which candidates a cycle checks for feasibility.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeasibilityMode {
+    /// Every candidate, every reason counted per candidate (ALGORITHM.md §4):
+    /// what the experiments' feasibility figures need. The default.
+    #[default]
+    All,
+    /// Only as many as the selection needs: the candidates in ascending
+    /// cost (ties by index) until the first feasible one, each stopped at
+    /// its first failed check. The same winner as [`All`](Self::All) (the
+    /// cheapest feasible candidate, lowest index on ties), in a fraction of
+    /// the checks; the unchecked candidates are marked so
+    /// ([`CandidateRecord::checked`](crate::CandidateRecord::checked)) and
+    /// the plan's feasibility counts cover the checked ones only. For a
+    /// device, not for the experiments.
+    CheapestFirst,
+}
+
 /// Everything the planner needs besides the device.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -157,6 +176,9 @@ pub struct PlannerConfig {
     pub surface_gamma: f64,
     /// Polish the winner with the constrained QP.
     pub polish: bool,
+    /// Check every candidate (the default) or only until the cheapest
+    /// feasible one is found.
+    pub feasibility_mode: FeasibilityMode,
 }
 
 impl Default for PlannerConfig {
@@ -173,6 +195,7 @@ impl Default for PlannerConfig {
             interaction: crate::proposed::InteractionConfig::default(),
             surface_gamma: 0.5,
             polish: true,
+            feasibility_mode: FeasibilityMode::All,
         }
     }
 }
@@ -227,7 +250,7 @@ impl PlannerConfig {
     /// proposed lattice takes the level's terminal times as its horizons
     /// and `n_s = n_d` = the odd number nearest to `13 (n + 1)/10`, with
     /// `n + 1` the baseline's values per axis (13 at the default level 2),
-    /// so both methods grow alike: 5, 7, 13, 23, 45 points per axis.
+    /// so both methods grow alike: 5, 9, 13, 23, 45 points per axis.
     #[must_use]
     pub fn at_density(method: Method, level: u32) -> Self {
         let mut c = Self::for_method(method);

@@ -35,7 +35,10 @@ pub use amble_sampling as sampling;
 pub use amble_scenario as scenario;
 pub use amble_world as world;
 
-pub use config::{ConfigError, CostWeights, LateralRange, Method, PlannerConfig, PredictionConfig};
+pub use config::{
+    ConfigError, CostWeights, FeasibilityMode, LateralRange, Method, PlannerConfig,
+    PredictionConfig,
+};
 pub use plan::{
     CandidateRecord, CostTerms, Plan, PlanStatus, PolishRecord, StageTiming, TrajectoryPoint,
 };

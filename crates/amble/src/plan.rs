@@ -111,8 +111,11 @@ pub struct CandidateRecord {
     pub s_d_end: f64,
     /// Indices in the generator's grid.
     pub index: [u16; 3],
-    /// Failed checks.
+    /// Failed checks (empty: feasible, if [`checked`](Self::checked)).
     pub failed: ReasonSet,
+    /// Whether the candidate was checked at all (always, unless the planner
+    /// runs [`FeasibilityMode::CheapestFirst`](crate::FeasibilityMode)).
+    pub checked: bool,
     /// Total cost (`f64::INFINITY` if not evaluated).
     pub cost: f64,
     /// Endpoint regulation energy R_ep (0 for the baseline cluster).

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use amble_device::{DeviceKind, DeviceModel};
-use amble_feasibility::{Checker, FeasibilityReport};
+use amble_feasibility::{Checker, FeasibilityReport, ReasonSet};
 use amble_path::CartesianState;
 use amble_sampling::{
     BaselineInputs, CandidateBatch, CandidateSpec, FrenetStart, LateralMode, Longitudinal,
@@ -13,7 +13,7 @@ use amble_sampling::{
 };
 use amble_world::{Task, World};
 
-use crate::config::{LateralRange, Method, PlannerConfig};
+use crate::config::{FeasibilityMode, LateralRange, Method, PlannerConfig};
 use crate::cost::{PredictionField, baseline_terms};
 use crate::plan::{CandidateRecord, CostTerms, Plan, PlanStatus, StageTiming, TrajectoryPoint};
 
@@ -105,6 +105,10 @@ pub struct Planner {
     sampled_end: Vec<[f64; 2]>,
     terminals: Vec<Terminal>,
     terminal_scratch: TerminalScratch,
+    /// Per candidate: checked for feasibility in this cycle.
+    checked: Vec<bool>,
+    /// Candidate indices by ascending cost ([`FeasibilityMode::CheapestFirst`]).
+    order: Vec<usize>,
     /// Most candidates a cycle can have (the per-candidate buffers, and each
     /// plan's, are reserved to it, so no cycle grows them).
     capacity: usize,
@@ -138,7 +142,12 @@ impl Planner {
         config.validate("<config>")?;
         config.sampling.validate()?;
         device.validate()?;
-        let checker = Checker::new(config.feasibility, &device)?;
+        let mut feasibility = config.feasibility;
+        if config.feasibility_mode == FeasibilityMode::CheapestFirst {
+            // only pass or fail matters: stop a candidate at its first failure
+            feasibility.count_all_reasons = false;
+        }
+        let checker = Checker::new(feasibility, &device)?;
         let momentum = crate::proposed::Proposed::new(&config, &device)?;
         let capacity = config.max_candidates();
         let samples = config.sampling.grid().samples();
@@ -147,6 +156,8 @@ impl Planner {
         Ok(Self {
             terminals: Vec::with_capacity(capacity),
             terminal_scratch: TerminalScratch::default(),
+            checked: Vec::with_capacity(capacity),
+            order: Vec::with_capacity(capacity),
             capacity,
             checker,
             batch,
@@ -433,10 +444,21 @@ impl Planner {
         amble_sampling::to_cartesian(&mut self.batch, &world.reference);
         timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
 
-        // 4. feasibility
+        // 4. feasibility: every candidate, or (CheapestFirst) only the
+        // placing of the obstacles here and the candidates after the costs
         let t = Instant::now();
-        self.checker
-            .check(&self.batch, world, state.t, &mut self.report);
+        let n = self.batch.len();
+        let check_all = cfg.feasibility_mode == FeasibilityMode::All;
+        if check_all {
+            self.checker
+                .check(&self.batch, world, state.t, &mut self.report);
+        } else {
+            self.checker.prepare(&self.batch, world, state.t);
+            self.report.clear();
+            self.report.per_candidate.resize(n, ReasonSet::EMPTY);
+        }
+        self.checked.clear();
+        self.checked.resize(n, check_all);
         timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
 
         // 5. cost and selection
@@ -467,12 +489,25 @@ impl Planner {
                 _ => {}
             }
             self.costs.push(terms);
-            let feasible = self.report.per_candidate[i].is_empty();
+            let feasible = check_all && self.report.per_candidate[i].is_empty();
             if feasible && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
                 best = Some((i, terms.total));
             }
         }
         timing.selection_us = t.elapsed().as_secs_f64() * 1e6;
+        if !check_all {
+            let t = Instant::now();
+            best = cheapest_feasible(
+                &self.checker,
+                &self.batch,
+                world,
+                &self.costs,
+                &mut self.order,
+                &mut self.report,
+                &mut self.checked,
+            );
+            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        }
 
         // write the candidate records
         out.candidates.clear();
@@ -489,6 +524,7 @@ impl Planner {
                 s_d_end: m.s_d_end,
                 index: m.index,
                 failed: self.report.per_candidate[i],
+                checked: self.checked[i],
                 cost: self.costs[i].total,
                 r_ep: self.r_ep.get(i).copied().unwrap_or(0.0),
             });
@@ -499,6 +535,9 @@ impl Planner {
             .report
             .per_candidate
             .iter()
+            .zip(&self.checked)
+            .filter(|(_, checked)| **checked)
+            .map(|(r, _)| r)
             .filter(|r| {
                 let mut kinematic = **r;
                 kinematic.remove(amble_feasibility::Reason::Collision);
@@ -668,6 +707,37 @@ impl Planner {
             out.clear();
         }
     }
+}
+
+/// [`FeasibilityMode::CheapestFirst`]: checks the candidates in ascending
+/// cost (ties by index, so the winner is the one [`FeasibilityMode::All`]
+/// selects) until one passes, recording each checked one in `report` and
+/// `checked`; returns the winner and its cost.
+fn cheapest_feasible(
+    checker: &Checker,
+    batch: &CandidateBatch,
+    world: &World,
+    costs: &[CostTerms],
+    order: &mut Vec<usize>,
+    report: &mut FeasibilityReport,
+    checked: &mut [bool],
+) -> Option<(usize, f64)> {
+    order.clear();
+    order.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
+    order.sort_unstable_by(|&a, &b| costs[a].total.total_cmp(&costs[b].total).then(a.cmp(&b)));
+    for &i in order.iter() {
+        let set = checker.check_candidate(batch, world, i);
+        report.per_candidate[i] = set;
+        checked[i] = true;
+        for r in set.iter() {
+            report.counts[r.index()] += 1;
+        }
+        if set.is_empty() {
+            report.feasible += 1;
+            return Some((i, costs[i].total));
+        }
+    }
+    None
 }
 
 /// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.

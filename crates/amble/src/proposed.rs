@@ -161,7 +161,7 @@ impl Environment for WorldEnv<'_> {
     }
 
     fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
-        let Some(list) = self.obstacles.get(k) else {
+        let Some(list) = self.obstacles.get(k).filter(|l| !l.is_empty()) else {
             return [0.0, 0.0];
         };
         let c = &self.interaction;
@@ -184,9 +184,9 @@ impl Environment for WorldEnv<'_> {
             f[0] += a * n[0];
             f[1] += a * n[1];
         }
-        let norm = f[0].hypot(f[1]);
-        let f = if norm > c.alpha_max {
-            let k = c.alpha_max / norm;
+        let norm2 = f[0] * f[0] + f[1] * f[1];
+        let f = if norm2 > c.alpha_max * c.alpha_max {
+            let k = c.alpha_max / norm2.sqrt();
             [f[0] * k, f[1] * k]
         } else {
             f
