@@ -228,7 +228,6 @@ fn config(method: Method, level: u32, mode: FeasibilityMode) -> PlannerConfig {
     c
 }
 
-#[expect(clippy::too_many_arguments, reason = "one row's figures")]
 fn row(
     method: Method,
     mode: FeasibilityMode,
