@@ -379,12 +379,21 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         let path = &sc.world.reference;
         let s_turn = (0..=2000)
             .map(|i| path.length() * f64::from(i) / 2000.0)
-            .max_by(|a, b| path.eval(*a).kappa.abs().total_cmp(&path.eval(*b).kappa.abs()))
+            .max_by(|a, b| {
+                path.eval(*a)
+                    .kappa
+                    .abs()
+                    .total_cmp(&path.eval(*b).kappa.abs())
+            })
             .unwrap_or(0.0);
         let s_of = |c: &Case| c.state.frenet.map_or(f64::INFINITY, |p| p.s);
         let junction = cases
             .iter()
-            .min_by(|a, b| (s_of(a) - s_turn).abs().total_cmp(&(s_of(b) - s_turn).abs()))
+            .min_by(|a, b| {
+                (s_of(a) - s_turn)
+                    .abs()
+                    .total_cmp(&(s_of(b) - s_turn).abs())
+            })
             .unwrap_or(free);
         let reps_near = if args.quick { 10 } else { 40 };
         for mode in [FeasibilityMode::All, FeasibilityMode::CheapestFirst] {

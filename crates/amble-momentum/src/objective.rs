@@ -85,10 +85,29 @@ impl Weights {
     }
 }
 
+/// Below this `|x|` the series of `tanh` and `log cosh` are used: their
+/// first omitted terms (`62/2835 x⁹`, `31/14175 x¹⁰`) are below 10⁻¹⁸ of
+/// the value, so they are exact to rounding, without a call of `exp`,
+/// `ln_1p` or `tanh` (both cues sit near their minimum most of a run).
+const SERIES: f64 = 0.01;
+
 /// `log cosh x`, stable for large `|x|`.
 fn log_cosh(x: f64) -> f64 {
     let a = x.abs();
+    if a < SERIES {
+        let x2 = x * x;
+        return x2 * (0.5 + x2 * (-1.0 / 12.0 + x2 * (1.0 / 45.0 - x2 * (17.0 / 2520.0))));
+    }
     a + (-2.0 * a).exp().ln_1p() - std::f64::consts::LN_2
+}
+
+/// `tanh x` (the series near 0, see [`SERIES`]).
+fn tanh(x: f64) -> f64 {
+    if x.abs() < SERIES {
+        let x2 = x * x;
+        return x * (1.0 + x2 * (-1.0 / 3.0 + x2 * (2.0 / 15.0 - x2 * (17.0 / 315.0))));
+    }
+    x.tanh()
 }
 
 /// Whether the potential with curvature `k` and bound `f` is on.
@@ -115,7 +134,7 @@ fn potential_grad(k: f64, f: f64, e: f64) -> f64 {
     } else if f.is_infinite() {
         k * e
     } else {
-        f * (k * e / f).tanh()
+        f * tanh(k * e / f)
     }
 }
 
@@ -383,6 +402,26 @@ mod tests {
                 x.abs() - std::f64::consts::LN_2
             };
             assert_relative_eq!(log_cosh(x), direct, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn series_branches_match_the_library_functions() {
+        for i in -200..=200 {
+            // across the switch at |x| = 0.01, and far inside it
+            let x = f64::from(i) * 1e-4 * if i % 3 == 0 { 0.001 } else { 1.0 };
+            assert_relative_eq!(tanh(x), x.tanh(), max_relative = 4e-16, epsilon = 1e-300);
+            // cosh x − 1 = 2 sinh²(x/2): a reference accurate near 0
+            let sh = (0.5 * x).sinh();
+            let exact = (2.0 * sh * sh).ln_1p();
+            // the series is exact to rounding; the stable large-|x| form
+            // cancels a little near 0 (1e-12 relative at |x| = 0.014)
+            let tol = if x.abs() < SERIES { 1e-15 } else { 1e-11 };
+            assert!(
+                (log_cosh(x) - exact).abs() <= tol * exact.abs() + 1e-300,
+                "log_cosh({x}): {} vs {exact}",
+                log_cosh(x)
+            );
         }
     }
 

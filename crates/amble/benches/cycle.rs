@@ -1,5 +1,5 @@
 //! One planning cycle at the default density (level 2), baseline and
-//! proposed, on a walkway (bundled walker, s ≈ 10 m, 1 m/s) and on a
+//! proposed, each checking every candidate and only the cheapest first, on a walkway (bundled walker, s ≈ 10 m, 1 m/s) and on a
 //! CommonRoad T-junction (bundled car, its initial state). Each measured
 //! cycle is a closed-loop one: the state one step along the first cycle's
 //! plan, with that plan as the previous one.
@@ -7,6 +7,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+use amble::FeasibilityMode;
 use amble::path::CartesianState;
 use amble::prelude::*;
 use amble::scenario::Scenario;
@@ -34,10 +35,13 @@ fn on_path(sc: &Scenario, s: f64, v: f64) -> CartesianState {
 fn setup(
     sc: &Scenario,
     method: Method,
+    mode: FeasibilityMode,
     device: DeviceModel,
     start: &CartesianState,
 ) -> (Planner, PlanningState, Plan) {
-    let mut planner = Planner::new(PlannerConfig::for_method(method), device).expect("planner");
+    let mut config = PlannerConfig::for_method(method);
+    config.feasibility_mode = mode;
+    let mut planner = Planner::new(config, device).expect("planner");
     let t0 = sc.task.t0;
     let p0 = planner
         .initial_point(start, t0, &sc.world)
@@ -91,10 +95,23 @@ fn cycle(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(4));
     for (sc, device, start) in &cases {
-        for method in [Method::Baseline, Method::Proposed] {
-            let (mut planner, state, previous) = setup(sc, method, device.clone(), start);
+        for (method, mode, tag) in [
+            (Method::Baseline, FeasibilityMode::All, "baseline"),
+            (Method::Proposed, FeasibilityMode::All, "proposed"),
+            (
+                Method::Baseline,
+                FeasibilityMode::CheapestFirst,
+                "baseline_cheapest_first",
+            ),
+            (
+                Method::Proposed,
+                FeasibilityMode::CheapestFirst,
+                "proposed_cheapest_first",
+            ),
+        ] {
+            let (mut planner, state, previous) = setup(sc, method, mode, device.clone(), start);
             let mut out = Plan::default();
-            group.bench_function(format!("{}/{}", sc.name, method.name()), |b| {
+            group.bench_function(format!("{}/{tag}", sc.name), |b| {
                 b.iter(|| {
                     planner
                         .plan_into(black_box(&state), &sc.world, Some(&previous), &mut out)

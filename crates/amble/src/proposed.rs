@@ -105,6 +105,8 @@ struct FrenetObstacle {
     /// Squared centre distance beyond which its force is dropped
     /// ([`RAMP_CUTOFF`]).
     cutoff2: f64,
+    /// `radius + r_device + r0`: the centre distance where the ramp is ½.
+    offset: f64,
 }
 
 /// The world as the momentum objective sees it (ALGORITHM.md §3).
@@ -124,6 +126,8 @@ struct WorldEnv<'a> {
     obstacles: &'a [Vec<FrenetObstacle>],
     sigma2: &'a [f64],
     interaction: InteractionConfig,
+    /// `1/σ_r` of the interaction ramp.
+    inv_sigma_r: f64,
 }
 
 impl Environment for WorldEnv<'_> {
@@ -175,10 +179,11 @@ impl Environment for WorldEnv<'_> {
                 continue;
             }
             let dist = dist2.sqrt().max(1e-6);
-            let n = [ds / dist, dd / dist];
-            let gap = dist - o.radius - self.device_radius;
+            let inv = 1.0 / dist;
+            let n = [ds * inv, dd * inv];
             let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
-            let ramp = 1.0 / (1.0 + ((gap - c.r0) / c.sigma_r).exp());
+            // (gap − r0)/σ_r with gap = dist − r_obstacle − r_device
+            let ramp = 1.0 / (1.0 + ((dist - o.offset) * self.inv_sigma_r).exp());
             let a =
                 (c.alpha_max * ramp * (1.0 + c.closing_gain * closing.max(0.0))).min(c.alpha_max);
             f[0] += a * n[0];
@@ -418,6 +423,7 @@ impl Proposed {
                     v,
                     radius,
                     cutoff2: cutoff * cutoff,
+                    offset: radius + device_radius + ic.r0,
                 });
             }
             let sigma = p.sigma0 + p.sigma_rate * k as f64 * dt;
@@ -497,6 +503,7 @@ impl Proposed {
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
+            inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
         };
         let Some(shared) = self.shared.as_ref() else {
             return;
@@ -559,6 +566,7 @@ impl Proposed {
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
+            inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
         };
         let Some(target) = self.targets.get(c).copied() else {
             return PolishRecord {
