@@ -101,7 +101,6 @@ struct FrenetObstacle {
     s: f64,
     d: f64,
     v: [f64; 2],
-    radius: f64,
     /// Squared centre distance beyond which its force is dropped
     /// ([`RAMP_CUTOFF`]).
     cutoff2: f64,
@@ -122,7 +121,6 @@ struct WorldEnv<'a> {
     v_nom: f64,
     gamma: f64,
     clearance: f64,
-    device_radius: f64,
     obstacles: &'a [Vec<FrenetObstacle>],
     sigma2: &'a [f64],
     interaction: InteractionConfig,
@@ -421,7 +419,6 @@ impl Proposed {
                     s: pr.s,
                     d: pr.d,
                     v,
-                    radius,
                     cutoff2: cutoff * cutoff,
                     offset: radius + device_radius + ic.r0,
                 });
@@ -499,7 +496,6 @@ impl Proposed {
             s0: self.s0,
             gamma: cfg.surface_gamma,
             clearance: device.half_width() + cfg.feasibility.safety_margin,
-            device_radius: device.bounding_radius(),
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
@@ -562,7 +558,6 @@ impl Proposed {
             s0: self.s0,
             gamma: cfg.surface_gamma,
             clearance: device.half_width() + cfg.feasibility.safety_margin,
-            device_radius: device.bounding_radius(),
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
