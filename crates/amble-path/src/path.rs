@@ -517,8 +517,9 @@ impl ReferencePath {
                 return self.with_extensions(x, y, local);
             }
         }
-        // global: refine the three best local minima of node distance
-        let mut minima: Vec<(f64, usize)> = Vec::new();
+        // global: refine the three best local minima of node distance (kept
+        // in order, earlier nodes first on ties, without allocating)
+        let mut minima = [(f64::INFINITY, usize::MAX); 3];
         for j in 0..n {
             let dj = dist2(j);
             let left = if j > 0 { dist2(j - 1) } else { f64::INFINITY };
@@ -528,12 +529,14 @@ impl ReferencePath {
                 f64::INFINITY
             };
             if dj <= left && dj <= right {
-                minima.push((dj, j));
+                if let Some(at) = minima.iter().position(|m| dj.total_cmp(&m.0).is_lt()) {
+                    minima.copy_within(at..2, at + 1);
+                    minima[at] = (dj, j);
+                }
             }
         }
-        minima.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best: Option<(f64, Projection)> = None;
-        for &(_, j) in minima.iter().take(3) {
+        for &(_, j) in minima.iter().filter(|m| m.1 != usize::MAX) {
             let p = self.refine(j, x, y);
             let e = p.d.abs();
             if best.as_ref().is_none_or(|b| e < b.0) {
