@@ -28,6 +28,18 @@ pub enum Error {
         /// Turning angle at that vertex, degrees.
         angle_deg: f64,
     },
+    /// The polyline is so long (or its coordinates so large) that its
+    /// resampling would need more than [`MAX_CONTROL_POINTS`](crate::MAX_CONTROL_POINTS)
+    /// points.
+    #[error("polyline is {length:e} m long: more than {max} control points at spacing {spacing} m")]
+    TooLong {
+        /// Length of the polyline, m (may be ∞ when coordinates overflow).
+        length: f64,
+        /// The resampling spacing, m.
+        spacing: f64,
+        /// The most control points allowed.
+        max: usize,
+    },
     /// A path option is out of range.
     #[error("path option `{name}` = {value} is invalid (must be finite and positive)")]
     InvalidOption {

@@ -29,7 +29,7 @@ mod spline;
 
 pub use error::{Error, Result};
 pub use frenet::{CartesianState, FrenetState, FrenetStateLowSpeed};
-pub use path::{PathOptions, PathPoint, Projection, ReferencePath};
+pub use path::{MAX_CONTROL_POINTS, PathOptions, PathPoint, Projection, ReferencePath};
 
 /// Wraps an angle to `(-π, π]`.
 #[must_use]

@@ -4,6 +4,12 @@
 use crate::error::{Error, Result};
 use crate::spline::{CubicSpline, gauss_legendre};
 
+/// The most resampled control points a path may have (10⁷: 10 000 km at
+/// the default 1 m spacing); longer polylines, or coordinates so large that
+/// their length overflows, are refused with [`Error::TooLong`] rather than
+/// allocating without bound.
+pub const MAX_CONTROL_POINTS: usize = 10_000_000;
+
 /// How a polyline becomes a smooth path.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -207,6 +213,18 @@ impl ReferencePath {
             });
         }
         check_cusps(&distinct, opts.cusp_angle_deg)?;
+        let length: f64 = distinct
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        // `!(… <= …)` also catches an infinite length from huge coordinates
+        if !(length / opts.spacing <= MAX_CONTROL_POINTS as f64) {
+            return Err(Error::TooLong {
+                length,
+                spacing: opts.spacing,
+                max: MAX_CONTROL_POINTS,
+            });
+        }
         let mut ctrl = resample(&distinct, opts.spacing);
         smooth(&mut ctrl, opts.smoothing_passes);
         // after smoothing, points can (rarely) coincide on very short inputs
@@ -722,6 +740,22 @@ mod tests {
                 [r * a.sin(), r * (1.0 - a.cos())]
             })
             .collect()
+    }
+
+    /// Regression (fuzz target `planner`): a polyline with 1e300 m
+    /// coordinates made `resample` overflow its point count (a panic in
+    /// debug, an endless loop in release).
+    #[test]
+    fn huge_coordinates_are_refused_not_resampled_without_bound() {
+        for points in [
+            [[0.0, 0.0], [1e300, 0.0]],
+            [[-1.7e308, 0.0], [1.7e308, 1.0]],
+            [[0.0, 0.0], [2e7, 0.0]],
+        ] {
+            let err = ReferencePath::from_polyline(&points).expect_err("too long");
+            assert!(matches!(err, Error::TooLong { .. }), "{err}");
+        }
+        assert!(ReferencePath::from_polyline(&[[0.0, 0.0], [1e3, 0.0]]).is_ok());
     }
 
     #[test]
