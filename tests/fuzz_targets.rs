@@ -149,12 +149,24 @@ fn number(u: &mut Unstructured<'_>, scale: f64) -> ArbResult<f64> {
     })
 }
 
+/// A path coordinate: modest, or now and then NaN, ±∞ or ±1e300 (refused
+/// fast). Never "any f64": a finite 10⁶ m path is valid but takes seconds to
+/// build, and would starve the fuzzer.
+fn path_coordinate(u: &mut Unstructured<'_>) -> ArbResult<f64> {
+    Ok(if u.int_in_range(0u8..=31)? == 0 {
+        [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300]
+            [usize::from(u.int_in_range(0u8..=4)?)]
+    } else {
+        30.0 * f64::from(u.int_in_range(-1000i16..=1000)?) / 1000.0
+    })
+}
+
 /// A reference path of 2–6 points, possibly short, doubled back or sharply bent.
 fn path(u: &mut Unstructured<'_>) -> ArbResult<Option<ReferencePath>> {
     let n = u.int_in_range(2usize..=6)?;
     let mut points = Vec::with_capacity(n);
     for _ in 0..n {
-        points.push([number(u, 30.0)?, number(u, 30.0)?]);
+        points.push([path_coordinate(u)?, path_coordinate(u)?]);
     }
     Ok(ReferencePath::from_polyline(&points).ok())
 }

@@ -485,7 +485,8 @@ impl ReferencePath {
             let d0 = dist2(c).sqrt();
             let w = (((2.0 + 2.0 * d0) / h).ceil() as usize).max(4);
             let lo = c.saturating_sub(w);
-            let hi = (c + w).min(n - 1);
+            // saturating: a point 1e300 m away makes `w` saturate to usize::MAX
+            let hi = c.saturating_add(w).min(n - 1);
             let best = (lo..=hi)
                 .min_by(|&a, &b| dist2(a).total_cmp(&dist2(b)))
                 .unwrap_or(c);
@@ -756,6 +757,17 @@ mod tests {
             assert!(matches!(err, Error::TooLong { .. }), "{err}");
         }
         assert!(ReferencePath::from_polyline(&[[0.0, 0.0], [1e3, 0.0]]).is_ok());
+    }
+
+    /// Regression (fuzz target `planner`): projecting a point 1e300 m away
+    /// with a hint overflowed the search window's upper end.
+    #[test]
+    fn projecting_a_very_distant_point_with_a_hint_does_not_overflow() {
+        let path = ReferencePath::from_polyline(&[[0.0, 0.0], [30.0, 0.0]]).expect("path");
+        for (x, y) in [(0.0, 1e300), (1e300, -1e300), (-1.7e308, 0.0)] {
+            let p = path.project(x, y, Some(5.0));
+            assert!(p.s.is_finite(), "{p:?}");
+        }
     }
 
     #[test]
