@@ -353,7 +353,7 @@ pub fn check_plan(planner: &Planner, state: &PlanningState, plan: &Plan) {
     }
     assert!(
         !plan.trajectory.is_empty(),
-        "empty trajectory ({:?})",
+        "empty trajectory ({:?}, state {state:?})",
         plan.status
     );
     match plan.status {

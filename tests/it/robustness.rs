@@ -201,7 +201,7 @@ fn off_path_states_plan_or_are_refused_clearly() {
                 state(-10.0, 0.0, 0.0, 0.8, 0.0), // before the start
                 state(60.0, 0.0, 0.0, 0.8, 0.0),  // past the end
                 state(5.0, 1e6, 0.0, 0.8, 0.0),   // a km away
-                state(1e9, -1e9, 3.0, 1.4, 0.5),  // far away and fast
+                state(9e6, -9e6, 3.0, 1.4, 0.5),  // 9000 km away
             ] {
                 match plan_checked(&mut planner, &s, &world) {
                     Ok(_) => {}
@@ -229,6 +229,39 @@ fn a_reversed_heading_is_refused_with_its_own_error() {
         // 80° off still plans
         let s = state(5.0, 0.0, 80f64.to_radians(), 0.5, 0.0);
         plan_checked(&mut planner, &s, &world).expect("80° off plans");
+    }
+}
+
+#[test]
+fn absurd_finite_values_are_refused_naming_the_field() {
+    // regression (fuzz target `planner`): v = 8.9e281 m/s left the emergency
+    // stop unable to build a polynomial, and the plan had no trajectory
+    let world = straight(Vec::new());
+    for method in METHODS {
+        let mut planner = planner(method);
+        let good = state(5.0, 0.0, 0.0, 0.8, 0.0);
+        for (field, s) in [
+            ("v", state(5.0, 0.0, 0.0, 8.9e281, 0.0)),
+            ("x", state(1e300, 0.0, 0.0, 0.8, 0.0)),
+            ("a", state(5.0, 0.0, 0.0, 0.8, -1e5)),
+            ("t", PlanningState { t: 8.3e165, ..good }),
+        ] {
+            match planner.plan(&s, &world, None) {
+                Err(PlanError::StateOutOfRange { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{method:?} {field}: {other:?}"),
+            }
+        }
+        let exact = planner
+            .initial_point(&good.cartesian, 0.0, &world)
+            .expect("on path");
+        let s = PlanningState {
+            frenet: Some(amble::TrajectoryPoint { d_p: 1e7, ..exact }),
+            ..good
+        };
+        let err = planner
+            .plan(&s, &world, None)
+            .expect_err("d_p out of range");
+        assert!(err.to_string().contains("`d_p`"), "{err}");
     }
 }
 

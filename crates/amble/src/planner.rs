@@ -54,6 +54,18 @@ pub enum PlanError {
         /// Its value.
         value: f64,
     },
+    /// A state field is finite but beyond any physical range (see
+    /// [`Planner::plan_into`] for the bounds): a cycle's arithmetic would
+    /// overflow.
+    #[error("state field `{field}` = {value:e} is out of range (|{field}| <= {max:e})")]
+    StateOutOfRange {
+        /// Field name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The largest magnitude accepted.
+        max: f64,
+    },
     /// The state cannot be expressed on the reference path.
     #[error("state is off the reference path: {0}")]
     OffPath(#[from] amble_path::Error),
@@ -115,10 +127,26 @@ impl std::fmt::Debug for Planner {
     }
 }
 
-fn finite(fields: &[(&'static str, f64)]) -> Result<(), PlanError> {
-    for &(field, value) in fields {
+/// Bounds of [`Planner::plan_into`]'s range check: positions and arc
+/// lengths (m, as the scenario readers), time (s), speeds (m/s),
+/// accelerations (m/s²), angles, curvatures and slopes (rad, 1/m, 1).
+const MAX_POSITION: f64 = 1e7;
+const MAX_TIME: f64 = 1e9;
+const MAX_SPEED: f64 = 1e3;
+const MAX_ACCEL: f64 = 1e4;
+const MAX_GEOMETRY: f64 = 1e6;
+
+/// Each field finite (else [`PlanError::NonFiniteState`]), then within its
+/// bound (else [`PlanError::StateOutOfRange`]).
+fn finite(fields: &[(&'static str, f64, f64)]) -> Result<(), PlanError> {
+    for &(field, value, _) in fields {
         if !value.is_finite() {
             return Err(PlanError::NonFiniteState { field, value });
+        }
+    }
+    for &(field, value, max) in fields {
+        if value.abs() > max {
+            return Err(PlanError::StateOutOfRange { field, value, max });
         }
     }
     Ok(())
@@ -268,6 +296,9 @@ impl Planner {
     ///
     /// # Errors
     /// [`PlanError::NonFiniteState`] for a NaN/inf input,
+    /// [`PlanError::StateOutOfRange`] for a field beyond its bound
+    /// (positions and `s`, `d` 10⁷ m; `t` 10⁹ s; speeds 10³ m/s;
+    /// accelerations 10⁴ m/s²; `theta`, `kappa`, `d_p`, `d_pp` 10⁶),
     /// [`PlanError::OffPath`] when the state has no Frenet coordinates (on
     /// the far side of a tight curve's centre) and
     /// [`PlanError::HeadingReversed`] when, without a Frenet point, it faces
@@ -283,26 +314,26 @@ impl Planner {
         let t_start = Instant::now();
         let c = &state.cartesian;
         finite(&[
-            ("t", state.t),
-            ("x", c.x),
-            ("y", c.y),
-            ("theta", c.theta),
-            ("kappa", c.kappa),
-            ("v", c.v),
-            ("a", c.a),
-            ("desired_speed", state.desired_speed),
+            ("t", state.t, MAX_TIME),
+            ("x", c.x, MAX_POSITION),
+            ("y", c.y, MAX_POSITION),
+            ("theta", c.theta, MAX_GEOMETRY),
+            ("kappa", c.kappa, MAX_GEOMETRY),
+            ("v", c.v, MAX_SPEED),
+            ("a", c.a, MAX_ACCEL),
+            ("desired_speed", state.desired_speed, MAX_SPEED),
         ])?;
         let p0 = match state.frenet {
             Some(p) => {
                 finite(&[
-                    ("s", p.s),
-                    ("s_d", p.s_d),
-                    ("s_dd", p.s_dd),
-                    ("d", p.d),
-                    ("d_d", p.d_d),
-                    ("d_dd", p.d_dd),
-                    ("d_p", p.d_p),
-                    ("d_pp", p.d_pp),
+                    ("s", p.s, MAX_POSITION),
+                    ("s_d", p.s_d, MAX_SPEED),
+                    ("s_dd", p.s_dd, MAX_ACCEL),
+                    ("d", p.d, MAX_POSITION),
+                    ("d_d", p.d_d, MAX_SPEED),
+                    ("d_dd", p.d_dd, MAX_ACCEL),
+                    ("d_p", p.d_p, MAX_GEOMETRY),
+                    ("d_pp", p.d_pp, MAX_GEOMETRY),
                 ])?;
                 p
             }
