@@ -130,11 +130,16 @@ thread_local! {
     static PLANNERS: RefCell<Option<[Planner; 2]>> = const { RefCell::new(None) };
 }
 
-/// A small, fast configuration (level 0: 48 candidates) for `method`.
+/// A small, fast configuration for `method`: density level 0 (48
+/// baseline candidates) and a 3 × 3 regulation lattice on the same three
+/// terminal times (27 proposed candidates instead of ~1200).
 #[must_use]
 pub fn small_config(method: Method) -> PlannerConfig {
     let mut config = PlannerConfig::for_method(method);
     config.sampling.level = 0;
+    config.regulation.n_s = 3;
+    config.regulation.n_d = 3;
+    config.regulation.horizons = config.sampling.terminal_times();
     config
 }
 
@@ -410,10 +415,22 @@ fn plan_arbitrary(u: &mut Unstructured<'_>, planners: &mut [Planner; 2]) -> ArbR
     let mut previous: Option<Plan> = None;
     for _ in 0..2 {
         let s = state(u, &world, planner)?;
-        let non_finite = state_fields(&s).into_iter().find(|(_, v)| !v.is_finite());
+        let fields = state_fields(&s);
+        let non_finite = fields.iter().copied().find(|(_, v)| !v.is_finite());
+        let value_of = |name: &str| fields.iter().find(|(f, _)| *f == name).map(|(_, v)| *v);
         match (planner.plan(&s, &world, previous.as_ref()), non_finite) {
-            (Err(PlanError::NonFiniteState { field, .. }), Some((first, _))) => {
-                assert_eq!(field, first, "the first non-finite field is named");
+            (Err(PlanError::NonFiniteState { field, .. }), Some(_)) => {
+                let v = value_of(field).expect("a state field is named");
+                assert!(!v.is_finite(), "`{field}` = {v} named as non-finite");
+                return Ok(());
+            }
+            // a finite field out of range may be checked before the NaN
+            (Err(PlanError::StateOutOfRange { field, max, .. }), _) => {
+                let v = value_of(field).expect("a state field is named");
+                assert!(
+                    v.is_finite() && v.abs() > max,
+                    "`{field}` = {v} out of range?"
+                );
                 return Ok(());
             }
             (Err(e), Some((field, v))) => panic!("{field} = {v} not refused as non-finite: {e}"),
