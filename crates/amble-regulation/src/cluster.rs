@@ -21,6 +21,12 @@ pub const SPEED_TOL: f64 = 1e-6;
 /// boundary are inside).
 const GEOM_TOL: f64 = 1e-9;
 
+/// Most lateral grid steps searched on each side of the origin for a free
+/// nominal offset (±500 m at the default 0.5 m gap). Without it a corridor
+/// 10⁶ m or 1e300 m wide made the search run for minutes (fuzz target
+/// `planner`); no walkway or road is that wide.
+const MAX_GRID_STEPS: i64 = 1000;
+
 /// How many lattice points went where, for one horizon or the whole cycle.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Counts {
@@ -246,7 +252,9 @@ impl Regulator {
                 LateralOrigin::Auto | LateralOrigin::CorridorCentre => (d_c - usable, d_c + usable),
             };
             let k_max = if gap_d > 0.0 {
-                ((hi - d_c).max(d_c - lo).max(0.0) / gap_d + GEOM_TOL).floor() as i64
+                ((hi - d_c).max(d_c - lo).max(0.0) / gap_d + GEOM_TOL)
+                    .floor()
+                    .min(MAX_GRID_STEPS as f64) as i64
             } else {
                 0
             };
