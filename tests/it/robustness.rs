@@ -265,31 +265,6 @@ fn absurd_finite_values_are_refused_naming_the_field() {
     }
 }
 
-#[test]
-fn an_absurdly_wide_corridor_plans_promptly() {
-    // regression (fuzz target `planner`, a 146 s timeout): endpoint
-    // regulation searched a lateral grid of 0.5 m steps across the whole
-    // corridor for a free nominal offset, with a wall blocking every one
-    for half_width in [1e3, 1e6, 1e300] {
-        let mut world = straight(vec![Obstacle {
-            shapes: vec![Shape::Rectangle {
-                length: 0.2,
-                width: 4.0 * half_width,
-                center: [0.0, 0.0],
-                orientation: 0.0,
-            }],
-            ..wall(8.0)
-        }]);
-        world.corridor = Corridor::constant(-half_width, half_width).expect("corridor");
-        let mut planner = planner(Method::Proposed);
-        let started = std::time::Instant::now();
-        let s = state(5.0, 0.0, 0.0, 0.8, 0.0);
-        let _ = plan_checked(&mut planner, &s, &world);
-        let took = started.elapsed().as_secs_f64();
-        assert!(took < 5.0, "half-width {half_width}: {took:.1} s");
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 

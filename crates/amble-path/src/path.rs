@@ -217,8 +217,8 @@ impl ReferencePath {
             .windows(2)
             .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
             .sum();
-        // `!(… <= …)` also catches an infinite length from huge coordinates
-        if !(length / opts.spacing <= MAX_CONTROL_POINTS as f64) {
+        // the points are finite, so the length is finite or +∞ (overflow)
+        if length.is_infinite() || length / opts.spacing > MAX_CONTROL_POINTS as f64 {
             return Err(Error::TooLong {
                 length,
                 spacing: opts.spacing,
