@@ -130,11 +130,16 @@ thread_local! {
     static PLANNERS: RefCell<Option<[Planner; 2]>> = const { RefCell::new(None) };
 }
 
-/// A small, fast configuration (level 0: 48 candidates) for `method`.
+/// A small, fast configuration for `method`: density level 0 (48
+/// baseline candidates) and a 3 × 3 regulation lattice on the same three
+/// terminal times (27 proposed candidates instead of ~1200).
 #[must_use]
 pub fn small_config(method: Method) -> PlannerConfig {
     let mut config = PlannerConfig::for_method(method);
     config.sampling.level = 0;
+    config.regulation.n_s = 3;
+    config.regulation.n_d = 3;
+    config.regulation.horizons = config.sampling.terminal_times();
     config
 }
 
@@ -149,12 +154,24 @@ fn number(u: &mut Unstructured<'_>, scale: f64) -> ArbResult<f64> {
     })
 }
 
+/// A path coordinate: modest, or now and then NaN, ±∞ or ±1e300 (refused
+/// fast). Never "any f64": a finite 10⁶ m path is valid but takes seconds to
+/// build, and would starve the fuzzer.
+fn path_coordinate(u: &mut Unstructured<'_>) -> ArbResult<f64> {
+    Ok(if u.int_in_range(0u8..=31)? == 0 {
+        [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300]
+            [usize::from(u.int_in_range(0u8..=4)?)]
+    } else {
+        30.0 * f64::from(u.int_in_range(-1000i16..=1000)?) / 1000.0
+    })
+}
+
 /// A reference path of 2–6 points, possibly short, doubled back or sharply bent.
 fn path(u: &mut Unstructured<'_>) -> ArbResult<Option<ReferencePath>> {
     let n = u.int_in_range(2usize..=6)?;
     let mut points = Vec::with_capacity(n);
     for _ in 0..n {
-        points.push([number(u, 30.0)?, number(u, 30.0)?]);
+        points.push([path_coordinate(u)?, path_coordinate(u)?]);
     }
     Ok(ReferencePath::from_polyline(&points).ok())
 }
@@ -341,7 +358,7 @@ pub fn check_plan(planner: &Planner, state: &PlanningState, plan: &Plan) {
     }
     assert!(
         !plan.trajectory.is_empty(),
-        "empty trajectory ({:?})",
+        "empty trajectory ({:?}, state {state:?})",
         plan.status
     );
     match plan.status {
@@ -398,10 +415,22 @@ fn plan_arbitrary(u: &mut Unstructured<'_>, planners: &mut [Planner; 2]) -> ArbR
     let mut previous: Option<Plan> = None;
     for _ in 0..2 {
         let s = state(u, &world, planner)?;
-        let non_finite = state_fields(&s).into_iter().find(|(_, v)| !v.is_finite());
+        let fields = state_fields(&s);
+        let non_finite = fields.iter().copied().find(|(_, v)| !v.is_finite());
+        let value_of = |name: &str| fields.iter().find(|(f, _)| *f == name).map(|(_, v)| *v);
         match (planner.plan(&s, &world, previous.as_ref()), non_finite) {
-            (Err(PlanError::NonFiniteState { field, .. }), Some((first, _))) => {
-                assert_eq!(field, first, "the first non-finite field is named");
+            (Err(PlanError::NonFiniteState { field, .. }), Some(_)) => {
+                let v = value_of(field).expect("a state field is named");
+                assert!(!v.is_finite(), "`{field}` = {v} named as non-finite");
+                return Ok(());
+            }
+            // a finite field out of range may be checked before the NaN
+            (Err(PlanError::StateOutOfRange { field, max, .. }), _) => {
+                let v = value_of(field).expect("a state field is named");
+                assert!(
+                    v.is_finite() && v.abs() > max,
+                    "`{field}` = {v} out of range?"
+                );
                 return Ok(());
             }
             (Err(e), Some((field, v))) => panic!("{field} = {v} not refused as non-finite: {e}"),
