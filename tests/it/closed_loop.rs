@@ -282,3 +282,85 @@ fn checking_only_the_cheapest_selects_the_same_plans() {
         }
     }
 }
+
+/// `PlannerConfig::threads`: the feasibility checks on a pool of 2 or 3
+/// threads give the same plans as on the caller's thread, every
+/// candidate's reasons included, on a T-junction with obstacles.
+#[test]
+fn a_thread_pool_gives_the_same_plans_as_one_thread() {
+    use amble::{Planner, PlannerConfig};
+    let sim = SimConfig {
+        max_steps: Some(25),
+        ..SimConfig::default()
+    };
+    let sc = scenario("commonroad/ZAM_Tjunction-1_100_T-1.xml");
+    for method in [Method::Baseline, Method::Proposed] {
+        let go = |threads| {
+            let mut cfg = PlannerConfig::for_method(method);
+            cfg.threads = threads;
+            let mut planner =
+                Planner::new(cfg, crate::common::default_device(&sc)).expect("planner");
+            amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("run")
+        };
+        let one = go(1);
+        let infeasible: usize = one
+            .plans
+            .iter()
+            .flat_map(|p| &p.candidates)
+            .filter(|c| !c.failed.is_empty())
+            .count();
+        assert!(
+            infeasible > 0,
+            "{}: the run must reject some candidates",
+            method.name()
+        );
+        for threads in [2, 3] {
+            let many = go(threads);
+            assert_eq!(
+                one.plans.len(),
+                many.plans.len(),
+                "{} {threads}",
+                method.name()
+            );
+            for (a, b) in one.plans.iter().zip(&many.plans) {
+                assert_eq!(
+                    format!("{:?}", a.candidates),
+                    format!("{:?}", b.candidates),
+                    "{} {threads} threads",
+                    method.name()
+                );
+                assert_eq!(
+                    format!("{:?}", a.trajectory),
+                    format!("{:?}", b.trajectory),
+                    "{} {threads} threads",
+                    method.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn too_many_threads_are_refused_naming_the_field() {
+    let cfg = amble::PlannerConfig {
+        threads: amble::MAX_THREADS + 1,
+        ..amble::PlannerConfig::default()
+    };
+    let err = cfg.validate("test.toml").expect_err("refused");
+    assert!(err.to_string().contains("threads"), "{err}");
+}
+
+#[test]
+fn the_config_hash_ignores_threads_but_not_planning_settings() {
+    let one = amble::PlannerConfig::default();
+    let four = amble::PlannerConfig {
+        threads: 4,
+        ..one.clone()
+    };
+    let other = amble::PlannerConfig {
+        polish: !one.polish,
+        ..one.clone()
+    };
+    assert_eq!(one.hash(), four.hash());
+    assert_ne!(one.hash(), other.hash());
+}

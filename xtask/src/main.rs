@@ -57,6 +57,9 @@ enum Command {
         /// Replan every N steps.
         #[arg(long, default_value_t = 1)]
         replan: usize,
+        /// Planner threads (`PlannerConfig::threads`; 0 = one per core); default: the configuration's.
+        #[arg(long)]
+        threads: Option<usize>,
         /// Output folder; default target/simulate/SCENARIO/METHOD.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -80,13 +83,14 @@ fn main() -> ExitCode {
             device,
             config,
             replan,
+            threads,
             out,
         } => simulate(
             &scenario,
             method,
             device.as_deref(),
             config.as_deref(),
-            replan,
+            (replan, threads),
             out,
         ),
         Command::Experiments(args) => experiments::run(&args),
@@ -167,7 +171,7 @@ fn simulate(
     method: Method,
     device: Option<&Path>,
     config: Option<&Path>,
-    replan: usize,
+    (replan, threads): (usize, Option<usize>),
     out: Option<PathBuf>,
 ) -> Result<()> {
     let scenario = amble::scenario::load(scenario_path)?;
@@ -177,6 +181,9 @@ fn simulate(
         None => PlannerConfig::default(),
     };
     cfg.method = method;
+    if let Some(threads) = threads {
+        cfg.threads = threads;
+    }
     let out = out.unwrap_or_else(|| {
         root()
             .join("target/simulate")

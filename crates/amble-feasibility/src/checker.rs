@@ -43,6 +43,23 @@ impl FeasibilityReport {
         self.feasible = 0;
     }
 
+    /// Recounts [`counts`](Self::counts) and [`feasible`](Self::feasible)
+    /// from [`per_candidate`](Self::per_candidate): for a report whose
+    /// rows were filled elsewhere (e.g. by
+    /// [`Checker::check_candidate`] on several threads).
+    pub fn tally(&mut self) {
+        self.counts = [0; Reason::COUNT];
+        self.feasible = 0;
+        for set in &self.per_candidate {
+            for r in set.iter() {
+                self.counts[r.index()] += 1;
+            }
+            if set.is_empty() {
+                self.feasible += 1;
+            }
+        }
+    }
+
     /// Number of candidates checked.
     #[must_use]
     pub fn len(&self) -> usize {
@@ -165,16 +182,10 @@ impl Checker {
             return;
         }
         self.prepare(batch, world, t0);
-        for c in 0..n {
-            let set = self.candidate(batch, world, c);
-            out.per_candidate[c] = set;
-            for r in set.iter() {
-                out.counts[r.index()] += 1;
-            }
-            if set.is_empty() {
-                out.feasible += 1;
-            }
+        for (c, set) in out.per_candidate.iter_mut().enumerate() {
+            *set = self.candidate(batch, world, c);
         }
+        out.tally();
     }
 
     /// Places the obstacles for `batch` (the first half of

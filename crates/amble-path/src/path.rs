@@ -547,11 +547,12 @@ impl ReferencePath {
             } else {
                 f64::INFINITY
             };
-            if dj <= left && dj <= right {
-                if let Some(at) = minima.iter().position(|m| dj.total_cmp(&m.0).is_lt()) {
-                    minima.copy_within(at..2, at + 1);
-                    minima[at] = (dj, j);
-                }
+            if dj <= left
+                && dj <= right
+                && let Some(at) = minima.iter().position(|m| dj.total_cmp(&m.0).is_lt())
+            {
+                minima.copy_within(at..2, at + 1);
+                minima[at] = (dj, j);
             }
         }
         let mut best: Option<(f64, Projection)> = None;

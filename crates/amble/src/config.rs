@@ -179,7 +179,16 @@ pub struct PlannerConfig {
     /// Check every candidate (the default) or only until the cheapest
     /// feasible one is found.
     pub feasibility_mode: FeasibilityMode,
+    /// Threads for the per-candidate stages of a cycle (the feasibility
+    /// checks): 1 (the default) runs them on the caller's thread, N > 1 on
+    /// a rayon pool of N threads the planner owns, 0 on one thread per
+    /// core. Each candidate is checked alone, so the plan does not depend
+    /// on it (a test compares 1 and 2 threads byte for byte).
+    pub threads: usize,
 }
+
+/// Most threads a planner may ask for ([`PlannerConfig::threads`]).
+pub const MAX_THREADS: usize = 256;
 
 impl Default for PlannerConfig {
     fn default() -> Self {
@@ -196,6 +205,7 @@ impl Default for PlannerConfig {
             surface_gamma: 0.5,
             polish: true,
             feasibility_mode: FeasibilityMode::All,
+            threads: 1,
         }
     }
 }
@@ -315,6 +325,9 @@ impl PlannerConfig {
                 reason,
             })
         };
+        if self.threads > MAX_THREADS {
+            return bad("threads", self.threads as f64, "must be at most 256");
+        }
         if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
             return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");
         }
@@ -345,9 +358,14 @@ impl PlannerConfig {
 
     /// A stable 64-bit FNV-1a hash of the configuration's JSON form (hex),
     /// written into `metrics.json` so runs can be matched to settings.
+    /// [`threads`](Self::threads) is left out: it does not change the plan.
     #[must_use]
     pub fn hash(&self) -> String {
-        let json = serde_json::to_string(self).unwrap_or_default();
+        let planning = Self {
+            threads: 1,
+            ..self.clone()
+        };
+        let json = serde_json::to_string(&planning).unwrap_or_default();
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for b in json.bytes() {
             h ^= u64::from(b);

@@ -36,7 +36,7 @@ pub use amble_scenario as scenario;
 pub use amble_world as world;
 
 pub use config::{
-    ConfigError, CostWeights, FeasibilityMode, LateralRange, Method, PlannerConfig,
+    ConfigError, CostWeights, FeasibilityMode, LateralRange, MAX_THREADS, Method, PlannerConfig,
     PredictionConfig,
 };
 pub use plan::{

@@ -12,6 +12,7 @@ use amble_sampling::{
     Terminal, TerminalScratch, baseline_terminals_into,
 };
 use amble_world::{Task, World};
+use rayon::prelude::*;
 
 use crate::config::{FeasibilityMode, LateralRange, Method, PlannerConfig};
 use crate::cost::{PredictionField, baseline_terms};
@@ -39,6 +40,14 @@ pub enum PlannerError {
     /// The device model is invalid.
     #[error("device: {0}")]
     Device(#[from] amble_device::Error),
+    /// The thread pool of [`PlannerConfig::threads`] could not be started.
+    #[error("planner configuration: `threads` = {threads}: {source}")]
+    Threads {
+        /// The requested count.
+        threads: usize,
+        /// rayon's error.
+        source: rayon::ThreadPoolBuildError,
+    },
 }
 
 /// A planning request was refused at the API boundary (the planner never
@@ -125,6 +134,9 @@ pub struct Planner {
     /// plan's, are reserved to it, so no cycle grows them).
     capacity: usize,
     momentum: crate::proposed::Proposed,
+    /// The pool of [`PlannerConfig::threads`] (`None`: one thread, the
+    /// caller's).
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl std::fmt::Debug for Planner {
@@ -181,7 +193,19 @@ impl Planner {
         let samples = config.sampling.grid().samples();
         let mut batch = CandidateBatch::default();
         batch.reserve(capacity, samples);
+        let pool = if config.threads == 1 {
+            None
+        } else {
+            let threads = config.threads;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .thread_name(|i| format!("amble-planner-{i}"))
+                .build()
+                .map_err(|source| PlannerError::Threads { threads, source })?;
+            Some(pool)
+        };
         Ok(Self {
+            pool,
             terminals: Vec::with_capacity(capacity),
             terminal_scratch: TerminalScratch::default(),
             checked: Vec::with_capacity(capacity),
@@ -480,7 +504,27 @@ impl Planner {
         let t = Instant::now();
         let n = self.batch.len();
         let check_all = cfg.feasibility_mode == FeasibilityMode::All;
-        if check_all {
+        if check_all && let Some(pool) = &self.pool {
+            // each candidate alone, in chunks across the pool: the same
+            // rows as the sequential check
+            self.checker.prepare(&self.batch, world, state.t);
+            self.report.clear();
+            self.report.per_candidate.resize(n, ReasonSet::EMPTY);
+            let (checker, batch) = (&self.checker, &self.batch);
+            let chunk = n.div_ceil(4 * pool.current_num_threads()).max(16);
+            pool.install(|| {
+                self.report
+                    .per_candidate
+                    .par_chunks_mut(chunk)
+                    .enumerate()
+                    .for_each(|(k, sets)| {
+                        for (j, set) in sets.iter_mut().enumerate() {
+                            *set = checker.check_candidate(batch, world, k * chunk + j);
+                        }
+                    });
+            });
+            self.report.tally();
+        } else if check_all {
             self.checker
                 .check(&self.batch, world, state.t, &mut self.report);
         } else {

@@ -14,10 +14,11 @@ const TIMING_FIELDS: [&str; 3] = [
     "\"candidates_per_s\"",
 ];
 
-/// Thread counts each run is repeated with, all compared with the first.
-/// The planner's thread option (performance work on `main`) adds N here;
-/// [`simulate`] passes it on.
-const THREADS: [usize; 1] = [1];
+/// Thread counts each run is repeated with, all compared with the first
+/// (`PlannerConfig::threads`, passed as `--threads`): the caller's thread
+/// alone, and pools of 2 and 3 (more threads than this machine's cores,
+/// so that chunks finish out of order).
+const THREADS: [usize; 3] = [1, 2, 3];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -57,7 +58,7 @@ fn simulate(scenario: &str, method: &str, threads: usize, out: &Path) -> (String
 }
 
 #[test]
-fn simulate_twice_gives_byte_identical_metrics_and_trajectory() {
+fn simulate_gives_byte_identical_metrics_and_trajectory_across_runs_and_threads() {
     let tmp = std::env::temp_dir().join(format!("amble-xtask-determinism-{}", std::process::id()));
     for scenario in [
         "scenarios/walkway/corridor_pedestrians.toml",
@@ -66,7 +67,9 @@ fn simulate_twice_gives_byte_identical_metrics_and_trajectory() {
         for method in ["baseline", "proposed"] {
             let mut first: Option<(String, String)> = None;
             for threads in THREADS {
-                for run in 0..2 {
+                // twice on one thread, once on each pool
+                let runs = if threads == 1 { 2 } else { 1 };
+                for run in 0..runs {
                     let out = tmp.join(format!("{method}-{threads}-{run}"));
                     let files = simulate(scenario, method, threads, &out);
                     assert!(
