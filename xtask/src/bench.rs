@@ -53,6 +53,11 @@ struct Row {
     feasibility_mode: &'static str,
     level: u32,
     threads: usize,
+    /// `none` (one thread), `intra_cycle` (one planner, its feasibility
+    /// checks and refinement on `threads`: one cycle's latency) or
+    /// `independent_planners` (one planner per thread over the states:
+    /// throughput).
+    parallelism: &'static str,
     candidates_per_cycle: f64,
     cycles: usize,
     cycle_ms_median: f64,
@@ -189,11 +194,12 @@ fn time_cases(
 
 fn print_row(r: &Row) {
     eprintln!(
-        "{:>8} {:>14} level {} ({} thread(s)): {:>7.0} candidates, median {:.3} ms (p95 {:.3}), {:.2e} candidates/s, check {:.2e} candidates/s",
+        "{:>8} {:>14} level {} ({} thread(s), {}): {:>7.0} candidates, median {:.3} ms (p95 {:.3}), {:.2e} candidates/s, check {:.2e} candidates/s",
         r.method,
         r.feasibility_mode,
         r.level,
         r.threads,
+        r.parallelism,
         r.candidates_per_cycle,
         r.cycle_ms_median,
         r.cycle_ms_p95,
@@ -256,7 +262,8 @@ fn row(
         cycle_ms_p95: quantile(&mut ms, 0.95),
         cycle_ms_min: quantile(&mut ms, 0.0),
         cycle_ms_max: quantile(&mut ms, 1.0),
-        candidates_per_s: cand / (med * 1e-3) * threads as f64,
+        parallelism: if threads == 1 { "none" } else { "intra_cycle" },
+        candidates_per_s: cand / (med * 1e-3),
         check_candidates_per_s: cand / (check_med * 1e-6),
         stages_us_median: stage_medians(stages),
     }
@@ -366,8 +373,19 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         // measured throughput over the wall clock (warm-up cycles included)
         let cycles = (picked.len() * (reps + 1)) as f64;
         r.candidates_per_s = r.candidates_per_cycle * cycles / elapsed;
+        r.parallelism = "independent_planners";
         print_row(&r);
         sweep.push(r);
+        // every core, the largest level, one planner: PlannerConfig::threads
+        // (its feasibility checks and refinement on a pool), both modes
+        for mode in [FeasibilityMode::All, FeasibilityMode::CheapestFirst] {
+            let mut cfg = config(method, level, mode);
+            cfg.threads = threads;
+            let (ms, stages, counts) = time_cases(&sc, &cfg, &picked, reps)?;
+            let r = row(method, mode, level, threads, ms, &stages, &counts);
+            print_row(&r);
+            sweep.push(r);
+        }
 
         // free road vs the junction: the state with the fewest obstacles
         // within 15 m (earliest on ties) and the one nearest to the middle

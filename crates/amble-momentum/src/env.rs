@@ -6,7 +6,8 @@
 /// Every method is called with values of the current iterate (the sampled
 /// polynomial in the first pass), so within one linear solve the terms they
 /// shape are fixed: the refinement is a fixed-point iteration on them.
-pub trait Environment {
+/// `Sync`: a parallel refinement ([`Refiner::set_parallel`](crate::Refiner::set_parallel)) shares it across threads.
+pub trait Environment: Sync {
     /// Desired pace `v_des(β(s)) = v_nom (1 − γ β(s))`, m/s, with `β ∈ [0, 1]`
     /// the surface-irregularity descriptor (paper eq. (asst_generic)).
     fn v_des(&self, s: f64) -> f64;

@@ -10,6 +10,7 @@ use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Mat, Par};
+use rayon::prelude::*;
 
 use crate::config::{LowSpeedLateral, MomentumConfig};
 use crate::env::Environment;
@@ -180,6 +181,8 @@ pub struct Refiner {
     factor: Option<Factor>,
     scratch: Scratch,
     sampled: Sampled,
+    /// Candidate columns on the current rayon pool ([`set_parallel`](Refiner::set_parallel)).
+    parallel: bool,
 }
 
 impl Refiner {
@@ -194,7 +197,18 @@ impl Refiner {
             factor: None,
             scratch: Scratch::default(),
             sampled: Sampled::default(),
+            parallel: false,
         })
+    }
+
+    /// Whether the per-candidate parts of a batch solve (right-hand sides,
+    /// forward simulation, scoring) run on the current rayon pool (call
+    /// the refiner inside `ThreadPool::install` to choose the pool). Each
+    /// candidate column is computed alone, so the result is bit-identical
+    /// either way; off by default (and then nothing is allocated per call
+    /// once warmed up).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
     }
 
     /// The weights in use.
@@ -412,6 +426,7 @@ impl Refiner {
             factor,
             scratch,
             sampled,
+            parallel,
         } = self;
         let Some(fac) = factor.as_ref() else {
             unreachable!("ensure_factor leaves a factor")
@@ -455,23 +470,51 @@ impl Refiner {
         let (fs, fd) = (&scratch.fs, &scratch.fd);
 
         let axis = Axis::new(dt);
-        let (b_s, b_d) = (&mut scratch.b_s, &mut scratch.b_d);
-        b_s.resize(rows, 0.0);
-        b_d.resize(rows, 0.0);
-        for _ in 0..config.passes {
-            // Right-hand sides −Gᵀ(Q F ξ_0 + q), one column per candidate.
-            for (j, target) in targets.iter().enumerate() {
-                let (ps, pd) = sampled.get(first + j, n1).expect("stored above");
-                let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
-                problem.linear(target, ps, pd, xs, xd, b_s, b_d);
+        let sampled_ref = &*sampled;
+        // Right-hand side −Gᵀ(Q F ξ_0 + q) of candidate column j, with one
+        // column's linear terms in (b_s, b_d).
+        let rhs =
+            |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], b: &mut [Vec<f64>; 2]| {
+                let [b_s, b_d] = b;
+                let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
+                problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d);
                 for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
                     *b += q * f;
                 }
                 for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(fd)) {
                     *b += q * f;
                 }
-                adjoint(&axis, b_s, scratch.us.col_as_slice_mut(j));
-                adjoint(&axis, b_d, scratch.ud.col_as_slice_mut(j));
+                adjoint(&axis, b_s, us);
+                adjoint(&axis, b_d, ud);
+            };
+        let mut b = [
+            std::mem::take(&mut scratch.b_s),
+            std::mem::take(&mut scratch.b_d),
+        ];
+        for v in &mut b {
+            v.resize(rows, 0.0);
+        }
+        for _ in 0..config.passes {
+            // Right-hand sides, one column per candidate.
+            if *parallel {
+                par_columns(
+                    [&mut scratch.us, &mut scratch.ud],
+                    [&scratch.xs, &scratch.xd],
+                )
+                .for_each_init(
+                    || [vec![0.0; rows], vec![0.0; rows]],
+                    |b, (j, u, x)| rhs(j, x, u, b),
+                );
+            } else {
+                for j in 0..count {
+                    let (us, ud) = (&mut scratch.us, &mut scratch.ud);
+                    rhs(
+                        j,
+                        [scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j)],
+                        [us.col_as_slice_mut(j), ud.col_as_slice_mut(j)],
+                        &mut b,
+                    );
+                }
             }
             // One multi-right-hand-side solve per axis: H U = −Gᵀ(…).
             for (l, u) in [(&fac.l_s, &mut scratch.us), (&fac.l_d, &mut scratch.ud)] {
@@ -479,21 +522,27 @@ impl Refiner {
                 solve_upper_triangular_in_place(l.transpose(), u.as_mut(), Par::Seq);
             }
             // X = F ξ_0 + G U, by the exact recursion (ξ_0 exactly).
-            for j in 0..count {
-                simulate(
-                    &axis,
-                    x0s,
-                    scratch.us.col_as_slice(j),
-                    scratch.xs.col_as_slice_mut(j),
-                );
-                simulate(
-                    &axis,
-                    x0d,
-                    scratch.ud.col_as_slice(j),
-                    scratch.xd.col_as_slice_mut(j),
-                );
+            let forward = |[us, ud]: [&[f64]; 2], [xs, xd]: [&mut [f64]; 2]| {
+                simulate(&axis, x0s, us, xs);
+                simulate(&axis, x0d, ud, xd);
+            };
+            if *parallel {
+                par_columns(
+                    [&mut scratch.xs, &mut scratch.xd],
+                    [&scratch.us, &scratch.ud],
+                )
+                .for_each(|(_, x, u)| forward(u, x));
+            } else {
+                for j in 0..count {
+                    let (xs, xd) = (&mut scratch.xs, &mut scratch.xd);
+                    forward(
+                        [scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j)],
+                        [xs.col_as_slice_mut(j), xd.col_as_slice_mut(j)],
+                    );
+                }
             }
         }
+        [scratch.b_s, scratch.b_d] = b;
 
         // Low-speed batches with the sampled path kept: the lateral state is
         // d(s(t)) of the refined s(t).
@@ -521,19 +570,27 @@ impl Refiner {
         }
 
         // Write back, ξ_0 exactly, and score.
-        for (j, target) in targets.iter().enumerate() {
-            let c = first + j;
-            let (xs, xd) = (
-                scratch.xs.col_as_slice_mut(j),
-                scratch.xd.col_as_slice_mut(j),
-            );
-            xs[..3].copy_from_slice(&x0s);
-            xd[..3].copy_from_slice(&x0d);
+        for j in 0..count {
+            scratch.xs.col_as_slice_mut(j)[..3].copy_from_slice(&x0s);
+            scratch.xd.col_as_slice_mut(j)[..3].copy_from_slice(&x0d);
             let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
             let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
-            write_row(batch, c, xs, xd, us, ud);
-            let (ps, pd) = sampled.get(c, n1).expect("stored above");
-            terms.push(problem.terms(target, ps, pd, xs, xd, us, ud));
+            write_row(batch, first + j, xs, xd, us, ud);
+        }
+        let score = |j: usize| {
+            let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
+            let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
+            let (ps, pd) = sampled.get(first + j, n1).expect("stored above");
+            problem.terms(&targets[j], ps, pd, xs, xd, us, ud)
+        };
+        if *parallel {
+            terms.resize(count, ObjectiveTerms::default());
+            terms
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(j, t)| *t = score(j));
+        } else {
+            terms.extend((0..count).map(score));
         }
         Ok(refactored)
     }
@@ -815,6 +872,30 @@ fn simulate(axis: &Axis, x0: [f64; 3], u: &[f64], x: &mut [f64]) {
         s = axis.step(s, *uk);
         x[3 * (k + 1)..3 * (k + 2)].copy_from_slice(&s);
     }
+}
+
+/// The columns `j` of two mutable and two read-only matrices of the same
+/// width, in parallel: `(j, [a_j, b_j], [c_j, d_j])` as slices.
+fn par_columns<'a>(
+    [a, b]: [&'a mut Mat<f64>; 2],
+    [c, d]: [&'a Mat<f64>; 2],
+) -> impl IndexedParallelIterator<Item = (usize, [&'a mut [f64]; 2], [&'a [f64]; 2])> {
+    let slice = |col: faer::ColRef<'a, f64>| {
+        col.try_as_col_major()
+            .expect("a Mat's columns are contiguous")
+            .as_slice()
+    };
+    let slice_mut = |col: faer::ColMut<'a, f64>| {
+        col.try_as_col_major_mut()
+            .expect("a Mat's columns are contiguous")
+            .as_slice_mut()
+    };
+    a.as_mut()
+        .par_col_iter_mut()
+        .zip(b.as_mut().par_col_iter_mut())
+        .zip(c.as_ref().par_col_iter().zip(d.as_ref().par_col_iter()))
+        .enumerate()
+        .map(move |(j, ((a, b), (c, d)))| (j, [slice_mut(a), slice_mut(b)], [slice(c), slice(d)]))
 }
 
 #[cfg(test)]

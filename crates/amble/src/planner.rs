@@ -477,15 +477,21 @@ impl Planner {
         // 3. momentum-aware refinement (every candidate, batched)
         if cfg.method.refines() && !self.batch.is_empty() {
             let t = Instant::now();
-            self.momentum.refine(
-                &mut self.batch,
-                &start,
-                previous,
-                state,
-                world,
-                &self.device,
-                cfg,
-            );
+            let mut refine = || {
+                self.momentum.refine(
+                    &mut self.batch,
+                    &start,
+                    previous,
+                    state,
+                    world,
+                    &self.device,
+                    cfg,
+                );
+            };
+            match &self.pool {
+                Some(pool) => pool.install(refine),
+                None => refine(),
+            }
             timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
         }
         let objective = if cfg.method.refines() {

@@ -243,6 +243,8 @@ impl Proposed {
         let samples = config.sampling.grid().samples();
         let mut refiner = Refiner::new(config.momentum.clone())?;
         refiner.reserve(capacity, samples);
+        // the planner calls it inside its pool
+        refiner.set_parallel(config.threads != 1);
         Ok(Self {
             centre_on_reference: regulation.lateral_origin == LateralOrigin::Reference,
             centre_offset: 0.0,

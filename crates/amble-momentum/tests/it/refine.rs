@@ -48,6 +48,45 @@ fn batched_solve_equals_each_candidate_alone() {
     }
 }
 
+/// `set_parallel`: the candidate columns on a rayon pool of 3 threads give
+/// bit-identical rows and terms to the sequential solve (each column is
+/// computed alone), over several passes near an obstacle.
+#[test]
+fn parallel_columns_give_bit_identical_results() {
+    let xi0 = common::walker_start();
+    let ends = common::ends(&xi0, 3, 5, 5, N as f64 * DT);
+    let (mut seq, targets) = common::batch(xi0, &ends, DT, N, 1.1);
+    let mut par = seq.clone();
+    let shared = common::shared(xi0, N + 1, 12.0);
+    let env = Street::default();
+    let cfg = MomentumConfig {
+        passes: 3,
+        ..MomentumConfig::default()
+    };
+    let a = Refiner::new(cfg.clone())
+        .unwrap()
+        .refine_batch(&mut seq, &targets, &shared, &env)
+        .unwrap();
+    let mut r = Refiner::new(cfg).unwrap();
+    r.set_parallel(true);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    let b = pool
+        .install(|| r.refine_batch(&mut par, &targets, &shared, &env))
+        .unwrap();
+    assert!(targets.len() > 10);
+    assert_eq!(format!("{:?}", a.terms), format!("{:?}", b.terms));
+    for c in 0..targets.len() {
+        let (x, y) = (common::row_values(&seq, c), common::row_values(&par, c));
+        assert!(
+            x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()),
+            "candidate {c}"
+        );
+    }
+}
+
 #[test]
 fn every_refined_plan_starts_exactly_at_xi0() {
     let xi0 = common::walker_start();
