@@ -122,28 +122,46 @@ impl EndpointNn {
     }
 }
 
-/// For each point, the distance to its nearest other point (exact; grid
-/// hashing keeps it near-linear). Points are `(s, d)`, m.
+/// For each point, the distance to its nearest other point (exact). Points
+/// are `(s, d)`, m. All pairs by squared distance, then one `hypot` per
+/// point for its nearest: the same figures as `hypot` on every pair, at a
+/// fraction of the cost (a cycle has at most a few thousand points).
 #[must_use]
 pub fn nearest_neighbour_distances(points: &[[f64; 2]]) -> Vec<f64> {
     let n = points.len();
     if n < 2 {
         return Vec::new();
     }
-    // brute force is fine up to a few thousand points per cycle
-    let mut out = vec![f64::INFINITY; n];
+    let mut best = vec![(f64::INFINITY, 0usize); n];
     for i in 0..n {
+        let [xi, yi] = points[i];
         for j in i + 1..n {
-            let d = (points[i][0] - points[j][0]).hypot(points[i][1] - points[j][1]);
-            if d < out[i] {
-                out[i] = d;
+            let (dx, dy) = (xi - points[j][0], yi - points[j][1]);
+            let d2 = dx * dx + dy * dy;
+            if d2 < best[i].0 {
+                best[i] = (d2, j);
             }
-            if d < out[j] {
-                out[j] = d;
+            if d2 < best[j].0 {
+                best[j] = (d2, i);
             }
         }
     }
-    out
+    let dist = |p: &[f64; 2], q: &[f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+    best.iter()
+        .enumerate()
+        .map(|(i, &(d2, j))| {
+            if d2.is_finite() {
+                dist(&points[i], &points[j])
+            } else {
+                // squares overflowed or a coordinate is not finite: every
+                // pair by hypot, as before (never on a planner's endpoints)
+                (0..n)
+                    .filter(|&k| k != i)
+                    .map(|k| dist(&points[i], &points[k]))
+                    .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+            }
+        })
+        .collect()
 }
 
 /// Per-reason infeasibility rates (METRICS.md `feasibility.infeasible_rate`).
@@ -319,6 +337,42 @@ mod tests {
         assert_relative_eq!(e.mean, 2.0);
         assert_relative_eq!(e.std, (1.5f64).sqrt());
         assert_relative_eq!(e.cv, (1.5f64).sqrt() / 2.0);
+    }
+
+    proptest::proptest! {
+        /// The squared-distance search gives bit for bit what `hypot` on
+        /// every pair gives, grid-like ties and huge coordinates included.
+        #[test]
+        fn nearest_neighbours_equal_pairwise_hypot(
+            pts in proptest::collection::vec(
+                (proptest::prop_oneof![-5i32..5, -1000i32..1000], -5i32..5, proptest::bool::ANY),
+                0..40,
+            )
+        ) {
+            let points: Vec<[f64; 2]> = pts
+                .iter()
+                .map(|&(a, b, huge)| {
+                    let scale = if huge { 1e200 } else { 0.25 };
+                    [f64::from(a) * scale, f64::from(b) * 0.5]
+                })
+                .collect();
+            let n = points.len();
+            let reference: Vec<f64> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .filter(|&k| k != i)
+                        .map(|k| (points[i][0] - points[k][0]).hypot(points[i][1] - points[k][1]))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect();
+            let got = nearest_neighbour_distances(&points);
+            if n < 2 {
+                proptest::prop_assert!(got.is_empty());
+            } else {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                proptest::prop_assert_eq!(bits(&got), bits(&reference));
+            }
+        }
     }
 
     #[test]
