@@ -303,6 +303,7 @@ fn a_thread_pool_gives_the_same_plans_as_one_thread() {
             amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("run")
         };
         let one = go(1);
+        assert_eq!(one.metrics.timing.threads, 1);
         let infeasible: usize = one
             .plans
             .iter()
@@ -316,6 +317,7 @@ fn a_thread_pool_gives_the_same_plans_as_one_thread() {
         );
         for threads in [2, 3] {
             let many = go(threads);
+            assert_eq!(many.metrics.timing.threads, threads as u32);
             assert_eq!(
                 one.plans.len(),
                 many.plans.len(),

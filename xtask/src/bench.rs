@@ -92,6 +92,11 @@ struct NearObstacles {
     junction_obstacles_within_15m: usize,
     junction_ms_median: f64,
     ratio: f64,
+    /// The state with the most obstacles within 15 m (earliest on ties).
+    busiest_step: usize,
+    busiest_obstacles_within_15m: usize,
+    busiest_ms_median: f64,
+    busiest_ratio: f64,
 }
 
 #[derive(Serialize)]
@@ -413,12 +418,17 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
                     .total_cmp(&(s_of(b) - s_turn).abs())
             })
             .unwrap_or(free);
+        let busiest = cases
+            .iter()
+            .max_by(|a, b| a.near.cmp(&b.near).then(b.step.cmp(&a.step)))
+            .unwrap_or(free);
         let reps_near = if args.quick { 10 } else { 40 };
         for mode in [FeasibilityMode::All, FeasibilityMode::CheapestFirst] {
             let cfg = config(method, 2, mode);
             let (mut f, _, _) = time_cases(&sc, &cfg, &[free], reps_near)?;
             let (mut j, _, _) = time_cases(&sc, &cfg, &[junction], reps_near)?;
-            let (fm, jm) = (median(&mut f), median(&mut j));
+            let (mut b, _, _) = time_cases(&sc, &cfg, &[busiest], reps_near)?;
+            let (fm, jm, bm) = (median(&mut f), median(&mut j), median(&mut b));
             eprintln!(
                 "{:>8} ({}): free road (step {}) {fm:.3} ms, junction (step {}, {} obstacles within 15 m) {jm:.3} ms: {:.2}x",
                 method.name(),
@@ -438,7 +448,19 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
                 junction_obstacles_within_15m: junction.near,
                 junction_ms_median: jm,
                 ratio: jm / fm,
+                busiest_step: busiest.step,
+                busiest_obstacles_within_15m: busiest.near,
+                busiest_ms_median: bm,
+                busiest_ratio: bm / fm,
             });
+            eprintln!(
+                "{:>8} ({}): busiest (step {}, {} obstacles within 15 m) {bm:.3} ms: {:.2}x free road",
+                method.name(),
+                mode_name(mode),
+                busiest.step,
+                busiest.near,
+                bm / fm
+            );
         }
     }
     let peer = std::fs::read_to_string(root.join("docs/peer_bench.json"))
@@ -460,6 +482,92 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
     }
     std::fs::write(&args.out, serde_json::to_string_pretty(&report)?)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    eprintln!("wrote {}", args.out.display());
+    let md = args.out.with_extension("md");
+    std::fs::write(&md, markdown(&report)).with_context(|| format!("writing {}", md.display()))?;
+    eprintln!("wrote {} and {}", args.out.display(), md.display());
     Ok(())
+}
+
+/// The tables of `report` in Markdown (written next to bench.json, quoted
+/// by docs/PERFORMANCE.md).
+fn markdown(r: &Report) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<!-- written by `cargo xtask bench`; do not edit -->\n\nMachine: {}. Scenario `{}`, {} recorded closed-loop states (steps {:?}), each timed {} times after a warm-up cycle.\n",
+        r.machine,
+        r.scenario,
+        r.states.len(),
+        r.states,
+        r.reps
+    );
+    s.push_str("| method | checks | level | threads | parallelism | candidates | median ms | p95 ms | min–max ms | candidates/s | check candidates/s | sampling | regulation | refinement | conversion | feasibility | selection | polish |\n");
+    s.push_str(
+        "|---|---|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for row in &r.sweep {
+        let st = &row.stages_us_median;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.0} | {:.3} | {:.3} | {:.3}–{:.3} | {:.2e} | {:.2e} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
+            row.method,
+            row.feasibility_mode,
+            row.level,
+            row.threads,
+            row.parallelism,
+            row.candidates_per_cycle,
+            row.cycle_ms_median,
+            row.cycle_ms_p95,
+            row.cycle_ms_min,
+            row.cycle_ms_max,
+            row.candidates_per_s,
+            row.check_candidates_per_s,
+            st.sampling,
+            st.regulation,
+            st.refinement,
+            st.conversion,
+            st.feasibility,
+            st.selection,
+            st.polish
+        );
+    }
+    s.push_str("\nStage columns: medians in µs. \"check candidates/s\": candidates over the median of sampling + conversion + feasibility.\n\n");
+    s.push_str("| method | checks | level | free-road step (obstacles within 15 m) | free ms | junction step (obstacles) | junction ms | junction / free | busiest step (obstacles) | busiest ms | busiest / free |\n|---|---|---:|---|---:|---|---:|---:|---|---:|---:|\n");
+    for n in &r.near_obstacles {
+        let _ = writeln!(
+            s,
+            "| {} | {} | 2 | {} ({}) | {:.3} | {} ({}) | {:.3} | {:.2} | {} ({}) | {:.3} | {:.2} |",
+            n.method,
+            n.feasibility_mode,
+            n.free_step,
+            n.free_obstacles_within_15m,
+            n.free_ms_median,
+            n.junction_step,
+            n.junction_obstacles_within_15m,
+            n.junction_ms_median,
+            n.ratio,
+            n.busiest_step,
+            n.busiest_obstacles_within_15m,
+            n.busiest_ms_median,
+            n.busiest_ratio
+        );
+    }
+    if !r.criterion_ns_median.is_empty() {
+        s.push_str("\n| criterion bench | median |\n|---|---:|\n");
+        for (id, ns) in &r.criterion_ns_median {
+            let _ = writeln!(s, "| `{id}` | {} |", human_ns(*ns));
+        }
+    }
+    s
+}
+
+fn human_ns(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.3} ms", ns * 1e-6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns * 1e-3)
+    } else {
+        format!("{ns:.1} ns")
+    }
 }

@@ -470,7 +470,7 @@ fn compute_metrics(
             infeasible_rate: InfeasibleRate::from_counts(&counts, total),
         },
         timing: Timing {
-            threads: 1,
+            threads: u32::try_from(planner.threads()).unwrap_or(u32::MAX),
             cycle_ms_median: quantile_sorted(&wall, 0.5),
             cycle_ms_p95: quantile_sorted(&wall, 0.95),
             candidates_median: median(&cand),

@@ -230,6 +230,15 @@ impl Planner {
         })
     }
 
+    /// Threads a cycle runs on: 1, or the size of the planner's pool
+    /// ([`PlannerConfig::threads`], with 0 resolved to the core count).
+    #[must_use]
+    pub fn threads(&self) -> usize {
+        self.pool
+            .as_ref()
+            .map_or(1, rayon::ThreadPool::current_num_threads)
+    }
+
     /// The configuration.
     #[must_use]
     pub fn config(&self) -> &PlannerConfig {

@@ -6,9 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Lines of `metrics.json` that hold wall-clock figures (METRICS.md
-/// `timing`); every other byte must repeat.
-const TIMING_FIELDS: [&str; 3] = [
+/// Lines of `metrics.json` that hold wall-clock figures and the thread
+/// count they were measured with (METRICS.md `timing`); every other byte
+/// must repeat.
+const TIMING_FIELDS: [&str; 4] = [
+    "\"threads\"",
     "\"cycle_ms_median\"",
     "\"cycle_ms_p95\"",
     "\"candidates_per_s\"",
