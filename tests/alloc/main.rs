@@ -79,25 +79,23 @@ fn allocations_per_cycle(
 fn a_warm_cycle_allocates_nothing() {
     let walkway = load("walkway/corridor_pedestrians.toml");
     let junction = load("commonroad/ZAM_Tjunction-1_100_T-1.xml");
+    let statics = load("commonroad/scenario2.xml");
     let cases = [
         (&walkway, amble::device::bundled_walker()),
         (&junction, amble::device::bundled_vehicle()),
+        (&statics, amble::device::bundled_vehicle()),
     ];
     let mut failures = Vec::new();
     for method in [Method::Baseline, Method::Proposed] {
-        for (i, (sc, device)) in cases.iter().enumerate() {
+        for (sc, device) in &cases {
             let mut config = PlannerConfig::for_method(method);
             config.polish = false;
             let counts = allocations_per_cycle(sc, config, device.clone(), 25);
             assert_eq!(counts.len(), 23);
-            // The walkway: zero in every warm cycle. The T-junction (14
-            // moving cars entering and leaving the collision region): still
-            // 1–3 blocks in about a quarter of the cycles, a buffer of the
-            // collision world's broad phase that grows (seen with
-            // `valgrind --tool=dhat`; not yet found). Bounded here so that
-            // a regression shows; the gap is in docs/PERFORMANCE.md.
-            let bound = if i == 0 { 0 } else { 3 };
-            if counts.iter().any(|&n| n > bound) {
+            // Zero in every warm cycle, also on the T-junction, where cars
+            // enter the collision region during the run (its bin buffer is
+            // reserved for every obstacle from the first cycle on).
+            if counts.iter().any(|&n| n > 0) {
                 failures.push(format!("{} {}: {counts:?}", sc.name, method.name()));
             }
         }

@@ -466,10 +466,13 @@ impl CollisionWorld {
         self.cursor.extend_from_slice(&self.cell_start);
         self.items.clear();
         let needed = *self.cell_start.last().unwrap_or(&0) as usize;
-        // headroom, so that a part spanning a few more cells next cycle
-        // does not grow the buffer
-        if self.items.capacity() < needed {
-            self.items.reserve(2 * needed);
+        // Room for every part of every obstacle at every instant in 2×2
+        // cells (a part no wider than a cell, ≥ 2·query_radius, spans at
+        // most that), with headroom: obstacles entering the region in a
+        // later cycle then fill it without growing it.
+        let bound = needed.max(4 * self.instants * self.parts.len());
+        if self.items.capacity() < bound {
+            self.items.reserve(2 * bound);
         }
         self.items.resize(needed, 0);
         for j in 0..self.instants {
