@@ -111,6 +111,10 @@ pub struct Checker {
     footprint: Footprint,
     active: ReasonSet,
     collision: CollisionWorld,
+    /// Whether the footprint's disc (bounding radius + margin each side)
+    /// can fit anywhere in the prepared world's corridor; if not, the
+    /// corridor check skips its disc test, which could only fail.
+    disc_may_fit: bool,
 }
 
 impl Checker {
@@ -132,6 +136,7 @@ impl Checker {
             limits: device.limits,
             footprint,
             collision,
+            disc_may_fit: true,
         })
     }
 
@@ -196,6 +201,17 @@ impl Checker {
         if batch.is_empty() || batch.samples == 0 {
             return;
         }
+        // The bounds are linear between the same samples, so the corridor
+        // is widest at a sample; the slack (far above `le`'s tolerance)
+        // keeps the skip exact, and a NaN width keeps the test.
+        let (_, rs, ls) = world.corridor.samples();
+        let widest = rs
+            .iter()
+            .zip(ls)
+            .map(|(r, l)| l - r)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let need = 2.0 * (self.footprint.bounding_radius() + self.footprint.margin());
+        self.disc_may_fit = !(widest < need - 1e-6 * (1.0 + need.abs() + widest.abs()));
         if self.active.contains(Reason::Collision) {
             let points = (0..batch.len())
                 .filter(|&c| batch.converted[c])
@@ -307,15 +323,19 @@ impl Checker {
     /// (crate docs), the footprint turned by the sample's heading offset
     /// `θ − θr` (from the conversion). A sample whose footprint disc
     /// (radius = bounding radius) is inside the tightest bounds over
-    /// `s ± radius` passes without turning the footprint.
+    /// `s ± radius` passes without turning the footprint (a test skipped
+    /// when the disc fits nowhere in the corridor, as a car's in its lane:
+    /// it only ever accepts, so skipping it changes no verdict).
     fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
         let m = self.footprint.margin();
         let radius = self.footprint.bounding_radius();
         b.row(c).any(|i| {
             let (s, d) = (b.s[i], b.d[i]);
-            let (right, left) = tightest_bounds(&world.corridor, s - radius, s + radius);
-            if le(right + m, d - radius) && le(d + radius, left - m) {
-                return false;
+            if self.disc_may_fit {
+                let (right, left) = tightest_bounds(&world.corridor, s - radius, s + radius);
+                if le(right + m, d - radius) && le(d + radius, left - m) {
+                    return false;
+                }
             }
             let (sn, cs) = b.heading_offset[i].sin_cos();
             // the turned footprint's box in the path frame against the

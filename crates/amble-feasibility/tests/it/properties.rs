@@ -197,3 +197,39 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The corridor check against its exact answer for a box footprint
+    /// driving straight along the reference at a lateral offset: it leaves
+    /// the corridor `[−w, w]` iff a side comes within the margin of a
+    /// bound. Footprints from a walker's to a car's, corridors narrower and
+    /// wider than the footprint's disc (so the disc test is skipped in
+    /// some cases and decides in others).
+    #[test]
+    fn corridor_verdict_is_exact_for_any_footprint_and_width(
+        half_l in 0.2f64..2.5,
+        half_w in 0.2f64..1.0,
+        w in 0.5f64..4.0,
+        lateral in -3.0f64..3.0,
+    ) {
+        let mut dev = device();
+        dev.footprint = vec![[-half_l, -half_w], [half_l, -half_w], [half_l, half_w], [-half_l, half_w]];
+        dev.length = 2.0 * half_l;
+        dev.width = 2.0 * half_w;
+        let mut wld = world(Vec::new());
+        wld.corridor = amble_world::Corridor::constant(-w, w).unwrap();
+        let batch = crate::common::straight(0.5, lateral);
+        let config = FeasibilityConfig { count_all_reasons: true, ..FeasibilityConfig::default() };
+        let m = config.safety_margin;
+        let mut checker = Checker::new(config, &dev).unwrap();
+        let mut report = FeasibilityReport::default();
+        checker.check(&batch, &wld, 0.0, &mut report);
+        let leaves = report.per_candidate[0].contains(Reason::Collision);
+        let gap = (w - m - (lateral.abs() + half_w)).abs();
+        prop_assume!(gap > 1e-6); // not on the boundary, where rounding decides
+        let exact = lateral.abs() + half_w > w - m;
+        prop_assert_eq!(leaves, exact, "half {}x{} in ±{} at {}", half_l, half_w, w, lateral);
+    }
+}
