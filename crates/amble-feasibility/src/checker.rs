@@ -211,7 +211,8 @@ impl Checker {
             .map(|(r, l)| l - r)
             .fold(f64::NEG_INFINITY, f64::max);
         let need = 2.0 * (self.footprint.bounding_radius() + self.footprint.margin());
-        self.disc_may_fit = !(widest < need - 1e-6 * (1.0 + need.abs() + widest.abs()));
+        let slack = need - 1e-6 * (1.0 + need.abs() + widest.abs());
+        self.disc_may_fit = widest.is_nan() || widest >= slack;
         if self.active.contains(Reason::Collision) {
             let points = (0..batch.len())
                 .filter(|&c| batch.converted[c])
