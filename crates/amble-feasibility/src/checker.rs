@@ -326,13 +326,30 @@ impl Checker {
     /// (radius = bounding radius) is inside the tightest bounds over
     /// `s ± radius` passes without turning the footprint (a test skipped
     /// when the disc fits nowhere in the corridor, as a car's in its lane:
-    /// it only ever accepts, so skipping it changes no verdict).
+    /// it only ever accepts, so skipping it changes no verdict). Both tests
+    /// try the tightest bounds over the whole row's reach first, one
+    /// look-up per candidate, which accept most samples of a candidate
+    /// well inside the corridor.
     fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
         let m = self.footprint.margin();
         let radius = self.footprint.bounding_radius();
+        // The tightest bounds over the whole row's reach (every footprint
+        // point of every sample lies within `radius` of its sample's s):
+        // a sample inside them is inside its own, tighter-or-equal bounds,
+        // so most samples pass without a look-up of their own.
+        let (s_min, s_max) = b
+            .row(c)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+                (lo.min(b.s[i]), hi.max(b.s[i]))
+            });
+        let (env_right, env_left) =
+            tightest_bounds(&world.corridor, s_min - radius, s_max + radius);
         b.row(c).any(|i| {
             let (s, d) = (b.s[i], b.d[i]);
             if self.disc_may_fit {
+                if le(env_right + m, d - radius) && le(d + radius, env_left - m) {
+                    return false;
+                }
                 let (right, left) = tightest_bounds(&world.corridor, s - radius, s + radius);
                 if le(right + m, d - radius) && le(d + radius, left - m) {
                     return false;
@@ -347,6 +364,9 @@ impl Checker {
                 let (s_v, d_v) = (s + v[0] * cs - v[1] * sn, d + v[0] * sn + v[1] * cs);
                 (s_lo, s_hi) = (s_lo.min(s_v), s_hi.max(s_v));
                 (d_lo, d_hi) = (d_lo.min(d_v), d_hi.max(d_v));
+            }
+            if le(env_right + m, d_lo) && le(d_hi, env_left - m) {
+                return false;
             }
             let (right, left) = tightest_bounds(&world.corridor, s_lo, s_hi);
             if le(right + m, d_lo) && le(d_hi, left - m) {
