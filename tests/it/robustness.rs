@@ -128,9 +128,10 @@ fn every_non_finite_state_field_is_refused_naming_it() {
             }
             for (field, s) in cases {
                 match planner.plan(&s, &world, None) {
-                    Err(PlanError::NonFiniteState { field: f, value }) => {
+                    Err(e @ PlanError::NonFiniteState { field: f, value }) => {
                         assert_eq!(f, field, "{method:?}");
                         assert!(value.is_nan() == bad.is_nan(), "{method:?} {field}");
+                        assert!(e.to_string().contains(&format!("`{field}`")), "{e}");
                     }
                     other => panic!("{method:?}: `{field}` = {bad}: {other:?}"),
                 }

@@ -902,7 +902,6 @@ fn par_columns<'a>(
 mod tests {
     use super::*;
     use crate::env::UniformEnvironment;
-    use amble_path::FrenetState;
     use amble_sampling::{CandidateSpec, FrenetStart, Grid, Longitudinal, Quintic};
     use approx::assert_relative_eq;
 
@@ -967,14 +966,7 @@ mod tests {
         let mut batch = CandidateBatch::default();
         amble_sampling::fill(&mut batch, grid, &start, &specs, LateralMode::LowSpeed).unwrap();
         let sampled = batch.clone();
-        let xi0 = FrenetState {
-            s: start.s,
-            s_d: start.s_d,
-            s_dd: start.s_dd,
-            d: start.d,
-            d_d: start.d_d,
-            d_dd: start.d_dd,
-        };
+        let xi0 = start.time_form();
         let shared = SharedInputs::holding_velocity(xi0, batch.samples, 12.0).unwrap();
         let targets: Vec<TerminalTarget> = (0..batch.len())
             .map(|c| TerminalTarget::from_row(&batch, c, [1.0, 0.0, 0.0, 0.0]))

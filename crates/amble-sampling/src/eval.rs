@@ -72,6 +72,20 @@ impl FrenetStart {
         }
     }
 
+    /// The time-form state `(s, ṡ, s̈, d, ḋ, d̈)`, dropping `d′, d″`: the
+    /// inverse of [`from_time_form`](Self::from_time_form).
+    #[must_use]
+    pub fn time_form(&self) -> FrenetState {
+        FrenetState {
+            s: self.s,
+            s_d: self.s_d,
+            s_dd: self.s_dd,
+            d: self.d,
+            d_d: self.d_d,
+            d_dd: self.d_dd,
+        }
+    }
+
     /// From a low-speed state; `ḋ = d′ṡ`, `d̈ = d″ṡ² + d′s̈`.
     #[must_use]
     pub fn from_low_speed(f: &FrenetStateLowSpeed) -> Self {

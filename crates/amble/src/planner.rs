@@ -519,33 +519,33 @@ impl Planner {
         let t = Instant::now();
         let n = self.batch.len();
         let check_all = cfg.feasibility_mode == FeasibilityMode::All;
-        if check_all && let Some(pool) = &self.pool {
-            // each candidate alone, in chunks across the pool: the same
-            // rows as the sequential check
-            self.checker.prepare(&self.batch, world, state.t);
-            self.report.clear();
-            self.report.per_candidate.resize(n, ReasonSet::EMPTY);
-            let (checker, batch) = (&self.checker, &self.batch);
-            let chunk = n.div_ceil(4 * pool.current_num_threads()).max(16);
-            pool.install(|| {
-                self.report
-                    .per_candidate
-                    .par_chunks_mut(chunk)
-                    .enumerate()
-                    .for_each(|(k, sets)| {
-                        for (j, set) in sets.iter_mut().enumerate() {
-                            *set = checker.check_candidate(batch, world, k * chunk + j);
-                        }
-                    });
-            });
-            self.report.tally();
-        } else if check_all {
+        if check_all && self.pool.is_none() {
             self.checker
                 .check(&self.batch, world, state.t, &mut self.report);
         } else {
+            // the obstacles placed; the rows filled here (every candidate,
+            // on the pool) or later (CheapestFirst, in cost order)
             self.checker.prepare(&self.batch, world, state.t);
             self.report.clear();
             self.report.per_candidate.resize(n, ReasonSet::EMPTY);
+            if let (true, Some(pool)) = (check_all, &self.pool) {
+                // each candidate alone, in chunks across the pool: the same
+                // rows as the sequential check
+                let (checker, batch) = (&self.checker, &self.batch);
+                let chunk = n.div_ceil(4 * pool.current_num_threads()).max(16);
+                pool.install(|| {
+                    self.report
+                        .per_candidate
+                        .par_chunks_mut(chunk)
+                        .enumerate()
+                        .for_each(|(k, sets)| {
+                            for (j, set) in sets.iter_mut().enumerate() {
+                                *set = checker.check_candidate(batch, world, k * chunk + j);
+                            }
+                        });
+                });
+                self.report.tally();
+            }
         }
         self.checked.clear();
         self.checked.resize(n, check_all);
@@ -932,47 +932,6 @@ mod tests {
             .map(|p| p[0])
             .fold(f64::NEG_INFINITY, f64::max);
         straight_world(vec![wall(x + front + 0.1)])
-    }
-
-    #[test]
-    fn a_nan_in_the_state_is_refused_naming_the_field() {
-        let mut planner = baseline();
-        let world = straight_world(Vec::new());
-        let mut s = state(5.0, 1.0);
-        s.cartesian.y = f64::NAN;
-        assert!(matches!(
-            planner.plan(&s, &world, None),
-            Err(PlanError::NonFiniteState { field: "y", .. })
-        ));
-        let mut s = state(5.0, 1.0);
-        s.desired_speed = f64::INFINITY;
-        assert!(matches!(
-            planner.plan(&s, &world, None),
-            Err(PlanError::NonFiniteState {
-                field: "desired_speed",
-                ..
-            })
-        ));
-        let good = state(5.0, 1.0);
-        let mut p = planner
-            .initial_point(&good.cartesian, good.t, &world)
-            .unwrap();
-        p.s_d = f64::NAN;
-        let s = PlanningState {
-            frenet: Some(p),
-            ..good
-        };
-        let err = planner.plan(&s, &world, None).unwrap_err();
-        assert!(
-            matches!(err, PlanError::NonFiniteState { field: "s_d", value } if value.is_nan()),
-            "{err}"
-        );
-        assert!(err.to_string().contains("`s_d`"), "{err}");
-        // and the planner still works afterwards
-        assert_eq!(
-            planner.plan(&good, &world, None).unwrap().status,
-            PlanStatus::Ok
-        );
     }
 
     /// Checks an emergency plan: a finite stop, speed falling monotonically

@@ -7,7 +7,6 @@ use amble_feasibility::{Checker, FeasibilityReport};
 use amble_momentum::{
     Environment, PolishLimits, Refiner, SharedInputs, SolverStatus, TerminalTarget,
 };
-use amble_path::FrenetState;
 use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
 use amble_world::World;
@@ -327,14 +326,7 @@ impl Proposed {
         };
         let prev = previous_plan(&mut self.prev, previous, t0);
         let input = CycleInput {
-            start: FrenetState {
-                s: start.s,
-                s_d: start.s_d,
-                s_dd: start.s_dd,
-                d: start.d,
-                d_d: start.d_d,
-                d_dd: start.d_dd,
-            },
+            start: start.time_form(),
             previous: prev,
             v_des,
             limits,
@@ -447,14 +439,7 @@ impl Proposed {
     ) {
         self.refined_ok = false;
         let samples = batch.samples;
-        let xi0 = FrenetState {
-            s: start.s,
-            s_d: start.s_d,
-            s_dd: start.s_dd,
-            d: start.d,
-            d_d: start.d_d,
-            d_dd: start.d_dd,
-        };
+        let xi0 = start.time_form();
         let dt = batch.dt;
         let v_bar = (0..samples).map(|k| match previous.filter(|p| p.status == PlanStatus::Ok) {
             Some(p) => p

@@ -383,3 +383,19 @@ fn shared_longitudinal_rows_equal_rows_filled_alone() {
         }
     }
 }
+
+proptest! {
+    /// `time_form` undoes `from_time_form` exactly, and `from_low_speed`
+    /// keeps the time derivatives it derived.
+    #[test]
+    fn time_form_round_trips(
+        s in -100.0f64..100.0, s_d in 0.0f64..3.0, s_dd in -2.0f64..2.0,
+        d in -2.0f64..2.0, d_d in -1.0f64..1.0, d_dd in -1.0f64..1.0,
+    ) {
+        let f = FrenetState { s, s_d, s_dd, d, d_d, d_dd };
+        prop_assert_eq!(FrenetStart::from_time_form(&f).time_form(), f);
+        let low = FrenetStateLowSpeed { s, s_d, s_dd, d, d_p: d_d, d_pp: d_dd };
+        let start = FrenetStart::from_low_speed(&low);
+        prop_assert_eq!(start.time_form(), low.to_time_form());
+    }
+}
