@@ -398,6 +398,7 @@ fn goal_region(
         .min_by(|a, b| a.d.abs().total_cmp(&b.d.abs()))
         .map_or(path.length(), |p| p.s.clamp(0.0, path.length()));
     GoalRegion {
+        kind: amble_world::GoalKind::Region,
         shapes,
         time: Some(g.time),
         velocity: g.velocity,

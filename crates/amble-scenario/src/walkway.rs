@@ -794,6 +794,7 @@ fn goal(c: &Check, g: &S<GoalRaw>, path: &ReferencePath) -> Result<GoalRegion> {
         None => 0.5,
     };
     Ok(GoalRegion {
+        kind: amble_world::GoalKind::Region,
         shapes: vec![Shape::Circle { radius, center: xy }],
         time: window(c, &r.time, "goal.time", 86_400.0)?,
         velocity: window(c, &r.speed, "goal.speed", 100.0)?,

@@ -542,9 +542,40 @@ impl SurfaceProfile {
     }
 }
 
+/// What kind of task a goal states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalKind {
+    /// Reach a region (positions, and the given speed, heading and time
+    /// windows).
+    #[default]
+    Region,
+    /// Only a time window ("drive safely until t"): reached when the end
+    /// of the window is reached on the road with no collision.
+    Survival,
+}
+
+impl GoalKind {
+    /// The name written to `metrics.json` (`outcome.goal_kind`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Region => "region",
+            Self::Survival => "survival",
+        }
+    }
+}
+
+/// Speeds at or below this end of a goal's speed window make the goal a
+/// request to stop there (m/s): see [`GoalRegion::asks_for_stop`].
+pub const STOP_SPEED: f64 = 0.5;
+
 /// The goal of a task (CommonRoad goal region or walkway goal).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GoalRegion {
+    /// Region or survival (time window only).
+    #[serde(default)]
+    pub kind: GoalKind,
     /// Position shapes in the world frame (any one suffices); empty = any
     /// position past `s_goal`.
     pub shapes: Vec<Shape>,
@@ -564,6 +595,9 @@ impl GoalRegion {
     /// (CommonRoad's definition: arriving early is not reaching the goal).
     #[must_use]
     pub fn is_reached(&self, state: &CartesianState, s: f64, t: f64) -> bool {
+        if self.kind == GoalKind::Survival {
+            return self.time.is_some_and(|w| t >= w.end - 1e-9);
+        }
         let pos_ok = if self.shapes.is_empty() {
             s >= self.s_goal
         } else {
@@ -577,6 +611,20 @@ impl GoalRegion {
         });
         let time_ok = self.time.is_none_or(|i| i.contains(t));
         pos_ok && vel_ok && ori_ok && time_ok
+    }
+}
+
+impl GoalRegion {
+    /// Whether the goal asks the device to stop in it: a region goal whose
+    /// speed window starts at (or below) 0 and ends at or below
+    /// [`STOP_SPEED`] (a walkway destination, a CommonRoad goal with
+    /// velocity `[0, 0.05]`).
+    #[must_use]
+    pub fn asks_for_stop(&self) -> bool {
+        self.kind == GoalKind::Region
+            && self
+                .velocity
+                .is_some_and(|w| w.start <= 1e-9 && w.end <= STOP_SPEED)
     }
 }
 
