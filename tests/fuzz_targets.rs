@@ -303,6 +303,7 @@ fn state(u: &mut Unstructured<'_>, world: &World, planner: &Planner) -> ArbResul
         cartesian,
         frenet,
         desired_speed: number(u, 2.0)?,
+        stop_at: None,
     })
 }
 

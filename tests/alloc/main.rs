@@ -48,6 +48,7 @@ fn allocations_per_cycle(
         cartesian: p0.cartesian(),
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t),
+        stop_at: planner.stop_at(&sc.task),
     };
     let (mut previous, mut out) = (Plan::default(), Plan::default());
     let mut counts = Vec::new();
@@ -70,6 +71,7 @@ fn allocations_per_cycle(
             cartesian: next.cartesian(),
             frenet: Some(next),
             desired_speed: planner.desired_speed(&sc.task, &next, t),
+            stop_at: planner.stop_at(&sc.task),
         };
     }
     counts

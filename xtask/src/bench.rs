@@ -136,6 +136,7 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
         cartesian: p0.cartesian(),
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t),
+        stop_at: planner.stop_at(&sc.task),
     };
     let mut previous: Option<Plan> = None;
     let mut cases = Vec::new();
@@ -166,6 +167,7 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
             cartesian: next.cartesian(),
             frenet: Some(next),
             desired_speed: planner.desired_speed(&sc.task, &next, t),
+            stop_at: planner.stop_at(&sc.task),
         };
         previous = Some(plan);
     }

@@ -60,6 +60,14 @@ impl DeviceModel {
         0.5 * self.width
     }
 
+    /// Largest forward extent of the footprint from the reference point
+    /// (its largest body-frame `x`, at least 0), m: how far ahead of the
+    /// planned position the device reaches.
+    #[must_use]
+    pub fn front_extent(&self) -> f64 {
+        self.footprint.iter().map(|p| p[0]).fold(0.0, f64::max)
+    }
+
     /// Largest distance of a footprint vertex from the reference point, m:
     /// the radius of the smallest origin-centred disc holding the footprint.
     #[must_use]

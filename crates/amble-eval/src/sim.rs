@@ -189,6 +189,7 @@ pub fn run(
                 cartesian: state.cartesian(),
                 frenet: Some(state),
                 desired_speed: planner.desired_speed(task, &state, t),
+                stop_at: planner.stop_at(task),
             };
             let started = Instant::now();
             let previous = if since_plan == usize::MAX {

@@ -115,6 +115,9 @@ pub struct Checker {
     /// can fit anywhere in the prepared world's corridor; if not, the
     /// corridor check skips its disc test, which could only fail.
     disc_may_fit: bool,
+    /// Speed below which curvature and curvature rate are not checked
+    /// ([`FeasibilityConfig::pivot_speed`]; 0 for a vehicle).
+    pivot_below: f64,
 }
 
 impl Checker {
@@ -130,9 +133,17 @@ impl Checker {
         device.limits.validate()?;
         let footprint = Footprint::new(&device.footprint, config.safety_margin)?;
         let collision = CollisionWorld::new(footprint.query_radius(), config.collision_substeps);
+        // a device that turns on the spot below `pivot_speed`
+        let pivot_below = if device.kind == amble_device::DeviceKind::Vehicle || config.peer_compat
+        {
+            0.0
+        } else {
+            config.pivot_speed
+        };
         Ok(Self {
             active: config.active(),
             config,
+            pivot_below,
             limits: device.limits,
             footprint,
             collision,
@@ -292,7 +303,9 @@ impl Checker {
                 l.j_long_max.is_none_or(|j| le(b.s_ddd[i].abs(), j))
                     && l.j_lat_max.is_none_or(|j| le(b.d_ddd[i].abs(), j))
             }),
-            Reason::Curvature => all(&|i| le(b.kappa[i].abs(), l.kappa_max)),
+            Reason::Curvature => {
+                all(&|i| b.v[i] < self.pivot_below || le(b.kappa[i].abs(), l.kappa_max))
+            }
             Reason::YawRate if peer => all(&|i| {
                 let rate = if i > range.start {
                     amble_path::wrap_angle(b.theta[i] - b.theta[i - 1]) / b.dt
@@ -311,7 +324,9 @@ impl Checker {
                 };
                 le(rate.abs(), l.kappa_dot_max)
             }),
-            Reason::CurvatureRate => all(&|i| le(b.kappa_dot[i].abs(), l.kappa_dot_max)),
+            Reason::CurvatureRate => {
+                all(&|i| b.v[i] < self.pivot_below || le(b.kappa_dot[i].abs(), l.kappa_dot_max))
+            }
             Reason::LateralAcceleration => l
                 .a_lat_max
                 .is_some_and(|a_lat| all(&|i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))),

@@ -105,6 +105,18 @@ pub struct FeasibilityConfig {
     /// interpolated between grid samples (heading along the shorter arc)
     /// and the obstacles taken at the same instant. 1 = grid points only.
     pub collision_substeps: usize,
+    /// Below this speed (m/s) a device that turns on the spot (every kind
+    /// but [`DeviceKind::Vehicle`](amble_device::DeviceKind): a walker or
+    /// guide robot on a differential drive) is not held to the curvature
+    /// and curvature-rate limits, only to its yaw-rate limit `|κ v| ≤ ω_max`
+    /// (and the lateral-acceleration limit): at walking pace a
+    /// curvature limit is a comfort bound on the turn radius, and near
+    /// rest the low-speed lateral form `d(s)` turns a small heading error
+    /// into a large curvature over the few centimetres driven, which
+    /// rejected every candidate leaving rest off the centre line (issue 11).
+    /// Default 0.2 m/s (a fifth of the walker's pace); 0 turns it off.
+    /// A vehicle is always held to both limits.
+    pub pivot_speed: f64,
 }
 
 impl Default for FeasibilityConfig {
@@ -115,6 +127,7 @@ impl Default for FeasibilityConfig {
             peer_compat: false,
             count_all_reasons: true,
             collision_substeps: 2,
+            pivot_speed: 0.2,
         }
     }
 }
@@ -154,6 +167,13 @@ impl FeasibilityConfig {
             return Err(Error::InvalidConfig {
                 name: "safety_margin",
                 value: self.safety_margin,
+                expected: "a finite number >= 0",
+            });
+        }
+        if !(self.pivot_speed.is_finite() && self.pivot_speed >= 0.0) {
+            return Err(Error::InvalidConfig {
+                name: "pivot_speed",
+                value: self.pivot_speed,
                 expected: "a finite number >= 0",
             });
         }

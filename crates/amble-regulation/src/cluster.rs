@@ -222,8 +222,17 @@ impl Regulator {
         let a_c = cfg.comfort_accel.min(lim.a_max());
         let v_des = input.v_des.clamp(0.0, v_max);
         let clearance = lim.clearance();
-        let nominal_speed = |t: f64| v0 + (v_des - v0).clamp(-a_c * t, a_c * t);
-        let nominal_s = |t: f64| x0.s + 0.5 * (v0 + nominal_speed(t)) * t;
+        // ξ_nom(T): the closed form of §2b item 1, or, with a stop to make,
+        // the same ramp under the stop's speed cap
+        let nominal = |t: f64| match input.stop {
+            None => {
+                let v = v0 + (v_des - v0).clamp(-a_c * t, a_c * t);
+                (x0.s + 0.5 * (v0 + v) * t, v)
+            }
+            Some(stop) => stop.nominal(x0.s, v0, v_des, a_c, t),
+        };
+        let nominal_speed = |t: f64| nominal(t).1;
+        let nominal_s = |t: f64| nominal(t).0;
         let t_long = cfg.horizons.iter().copied().fold(0.0, f64::max);
         let s_to = nominal_s(t_long).max(x0.s);
 
@@ -469,6 +478,7 @@ mod tests {
             v_des: 1.0,
             limits: Limits::new(1.4, 0.5, 0.3, 0.2).unwrap(),
             corridor: &corridor,
+            stop: None,
         };
         let mut reg = Regulator::new(cfg).unwrap();
         reg.regulate(&input, &free).clone()

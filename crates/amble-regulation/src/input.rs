@@ -4,7 +4,7 @@
 
 use amble_path::FrenetState;
 use amble_sampling::CandidateBatch;
-use amble_world::Corridor;
+use amble_world::{Corridor, StopProfile};
 
 use crate::error::{Result, check};
 
@@ -190,6 +190,11 @@ pub struct CycleInput<'a> {
     pub limits: Limits,
     /// The corridor: centre `d_c(s)` and bounds.
     pub corridor: &'a Corridor,
+    /// A stop the task asks for (destination or the route's end): the
+    /// nominal motion ramps toward `v_des` but never above the stop's
+    /// speed cap ([`StopProfile::nominal`]). `None`: the closed form of
+    /// ALGORITHM.md §2b item 1.
+    pub stop: Option<StopProfile>,
 }
 
 #[cfg(test)]

@@ -27,6 +27,7 @@
 //!     v_des: 1.0,
 //!     limits: Limits::new(1.4, 0.5, 0.3, 0.2)?,
 //!     corridor: &corridor,
+//!     stop: None,
 //! };
 //! let nothing_in_the_way = |_d: f64, _s_from: f64, _s_to: f64| true;
 //! let cluster = reg.regulate(&input, &nothing_in_the_way);

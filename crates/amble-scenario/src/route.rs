@@ -243,6 +243,9 @@ pub(crate) fn build(
             right: (&lanelets[i].right[..]).into(),
         })
         .collect();
+    // where the mapped road ends: the straight extension past it only
+    // gives the path room beyond the goal and is not drivable
+    let route_end = pts.last().copied();
     let ext = opts.goal_extension;
     if ext > 0.0 && pts.len() >= 2 {
         let (a, b) = (pts[pts.len() - 2], pts[pts.len() - 1]);
@@ -288,7 +291,14 @@ pub(crate) fn build(
             }
         }
     }
-    let corridor = corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?;
+    let end_s = route_end.map_or(reference.length(), |p| {
+        reference
+            .project(p[0], p[1], None)
+            .s
+            .clamp(0.0, reference.length())
+    });
+    let corridor =
+        corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?.with_end(end_s);
     Ok(RouteGeometry {
         route: route.iter().map(|&(i, _)| lanelets[i].id).collect(),
         route_length,

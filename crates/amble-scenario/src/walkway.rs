@@ -445,10 +445,12 @@ fn corridor(c: &Check, p: &PathRaw, len: f64) -> Result<Corridor> {
             left.push(l);
         }
     }
-    Corridor::new(s, right, left).map_err(|cause| Error::Corridor {
-        file: c.file.to_owned(),
-        cause,
-    })
+    Corridor::new(s, right, left)
+        .map(|c| c.with_end(len))
+        .map_err(|cause| Error::Corridor {
+            file: c.file.to_owned(),
+            cause,
+        })
 }
 
 fn static_obstacle(

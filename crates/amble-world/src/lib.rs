@@ -319,6 +319,9 @@ pub struct Corridor {
     /// a binary search).
     #[serde(skip)]
     index: BucketIndex,
+    /// Where the mapped walkway or road ends (`None`: it does not end).
+    #[serde(default)]
+    end: Option<f64>,
 }
 
 /// Uniform buckets over the corridor's `s` range: bucket `b` holds the
@@ -435,7 +438,17 @@ impl Corridor {
             right,
             left,
             index,
+            end: None,
         })
+    }
+
+    /// The same corridor ending at arc length `s_end` (m): nothing past it
+    /// is drivable ([`s_end`](Self::s_end)). A non-finite `s_end` leaves it
+    /// without an end.
+    #[must_use]
+    pub fn with_end(mut self, s_end: f64) -> Self {
+        self.end = s_end.is_finite().then_some(s_end);
+        self
     }
 
     /// A corridor of constant bounds.
@@ -501,6 +514,16 @@ impl Corridor {
     pub fn width(&self, s: f64) -> f64 {
         let (r, l) = self.bounds(s);
         l - r
+    }
+
+    /// Arc length where the mapped walkway or road ends, m (∞ for a
+    /// corridor built without an end, [`with_end`](Self::with_end)).
+    /// Bounds are held constant past the last sample for look-ups, but
+    /// nothing past the end is drivable: the planner stops before it
+    /// (`amble::task::hard_end`).
+    #[must_use]
+    pub fn s_end(&self) -> f64 {
+        self.end.unwrap_or(f64::INFINITY)
     }
 
     /// The samples `(s, right, left)`.
@@ -628,6 +651,63 @@ impl GoalRegion {
     }
 }
 
+/// A stop the task asks for: the device's reference point comes to rest at
+/// `s_stop` (a destination, or the end of the mapped route), braking at
+/// most `decel` and, in the last metres, with the deceleration ramping
+/// down at most at `jerk`. Used as a cap on the speed a planner aims for:
+///
+/// $$ v_{cap}(s) = \min\Big(\sqrt{2 a_b \Delta},\; \big(\tfrac92 j \Delta^2\big)^{1/3}\Big),
+///    \qquad \Delta = \max(s_{stop} - s, 0), $$
+///
+/// the speed from which a constant deceleration `a_b` (`decel`) stops in
+/// Δ, and the speed from which a deceleration that falls linearly to 0 at
+/// rate `j` (`jerk`) does (`Δ = j t³/6`, `v = j t²/2`); the second keeps the
+/// final approach free of a deceleration step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopProfile {
+    /// Arc length where the reference point must be at rest, m.
+    pub s_stop: f64,
+    /// Deceleration `a_b > 0` of the approach, m/s².
+    pub decel: f64,
+    /// Jerk `j > 0` of the final approach, m/s³.
+    pub jerk: f64,
+}
+
+impl StopProfile {
+    /// The speed cap `v_cap(s)` at arc length `s` (0 at and past `s_stop`).
+    #[must_use]
+    pub fn speed_cap(&self, s: f64) -> f64 {
+        let gap = (self.s_stop - s).max(0.0);
+        let brake = (2.0 * self.decel.max(0.0) * gap).sqrt();
+        let ramp = (4.5 * self.jerk.max(0.0) * gap * gap).cbrt();
+        brake.min(ramp)
+    }
+
+    /// Nominal motion toward the speed `v_des` under the cap: from `(s0,
+    /// v0)`, speeding up at most at `accel` and never above
+    /// `min(v_des, v_cap(s))`, integrated in steps of at most 10 ms up to
+    /// time `t` (s). Returns `(s(t), ṡ(t))`; `ṡ` never negative and `s`
+    /// never beyond `max(s0, s_stop)`.
+    #[must_use]
+    pub fn nominal(&self, s0: f64, v0: f64, v_des: f64, accel: f64, t: f64) -> (f64, f64) {
+        const STEP: f64 = 0.01;
+        let n = (t.max(0.0) / STEP).ceil().clamp(1.0, 1e5) as usize;
+        let h = t.max(0.0) / n as f64;
+        let (mut s, mut v) = (s0, v0.max(0.0));
+        for _ in 0..n {
+            let target = v_des.min(self.speed_cap(s)).max(0.0);
+            let v_next = if v < target {
+                (v + accel.max(0.0) * h).min(target)
+            } else {
+                target
+            };
+            s += 0.5 * (v + v_next) * h;
+            v = v_next;
+        }
+        (s.min(s0.max(self.s_stop)), v)
+    }
+}
+
 /// Everything a planner sees of the environment.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -664,6 +744,56 @@ pub struct Task {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    fn stop() -> StopProfile {
+        StopProfile {
+            s_stop: 10.0,
+            decel: 0.5,
+            jerk: 1.0,
+        }
+    }
+
+    proptest! {
+        /// Following the cap exactly stops at `s_stop` within both limits:
+        /// from the cap's speed at any gap, the deceleration needed never
+        /// exceeds `decel` (the cap is the slower of two profiles that each
+        /// stop in the gap), it is 0 past the stop, and it rises with the gap.
+        #[test]
+        fn speed_cap_stops_within_the_deceleration(gap in 0.0_f64..50.0, more in 0.001_f64..5.0) {
+            let p = stop();
+            let v = p.speed_cap(p.s_stop - gap);
+            prop_assert!(v * v <= 2.0 * p.decel * gap + 1e-12);
+            prop_assert!(p.speed_cap(p.s_stop - gap - more) >= v);
+            prop_assert_eq!(p.speed_cap(p.s_stop + more), 0.0);
+        }
+
+        /// The nominal motion never passes the stop, never goes backwards
+        /// and never exceeds the cap or `v_des`.
+        #[test]
+        fn nominal_motion_stays_behind_the_stop(
+            s0 in 0.0_f64..12.0, v0 in 0.0_f64..2.0, v_des in 0.0_f64..2.0, t in 0.0_f64..6.0,
+        ) {
+            let p = stop();
+            let (s, v) = p.nominal(s0, v0, v_des, 0.5, t);
+            prop_assert!(s >= s0 - 1e-12);
+            prop_assert!(s <= s0.max(p.s_stop) + 1e-12);
+            prop_assert!(v >= 0.0);
+            prop_assert!(v <= v_des.max(v0) + 1e-12);
+        }
+    }
+
+    #[test]
+    fn speed_cap_matches_both_profiles() {
+        let p = stop();
+        // far out the constant-deceleration branch: sqrt(2 * 0.5 * 4) = 2
+        assert!((p.speed_cap(6.0) - 2.0).abs() < 1e-12);
+        // close in the jerk branch: (4.5 * 1 * 0.01^2)^(1/3)
+        assert!((p.speed_cap(9.99) - (4.5e-4_f64).cbrt()).abs() < 1e-12);
+        // a long enough run from rest ends at rest at the stop
+        let (s, v) = p.nominal(0.0, 0.0, 1.0, 0.5, 60.0);
+        assert!((s - 10.0).abs() < 0.01, "stopped at {s}");
+        assert!(v < 0.01);
+    }
 
     proptest! {
         /// The bucket lookup finds the same interval as a binary search, on

@@ -51,6 +51,7 @@ fn setup(
         cartesian: p0.cartesian(),
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t0),
+        stop_at: planner.stop_at(&sc.task),
     };
     let plan = planner.plan(&first, &sc.world, None).expect("first cycle");
     let t1 = t0 + planner.config().sampling.dt;
@@ -61,6 +62,7 @@ fn setup(
         cartesian: p1.cartesian(),
         frenet: Some(p1),
         desired_speed: planner.desired_speed(&sc.task, &p1, t1),
+        stop_at: planner.stop_at(&sc.task),
     };
     let check = planner.plan(&state, &sc.world, Some(&plan)).expect("cycle");
     eprintln!(

@@ -172,6 +172,9 @@ pub struct PlannerConfig {
     pub momentum: amble_momentum::MomentumConfig,
     /// Interaction force of obstacles in the momentum objective.
     pub interaction: crate::proposed::InteractionConfig,
+    /// The task: desired-speed rule, stops at a destination and before the
+    /// route's end.
+    pub task: crate::task::TaskConfig,
     /// Slow-down on irregular surface, `v_des(β) = v_nom (1 − γ β)`.
     pub surface_gamma: f64,
     /// Polish the winner with the constrained QP.
@@ -202,6 +205,7 @@ impl Default for PlannerConfig {
             regulation: amble_regulation::RegulationConfig::default(),
             momentum: amble_momentum::MomentumConfig::default(),
             interaction: crate::proposed::InteractionConfig::default(),
+            task: crate::task::TaskConfig::default(),
             surface_gamma: 0.5,
             polish: true,
             feasibility_mode: FeasibilityMode::All,
@@ -283,7 +287,14 @@ impl PlannerConfig {
             self.regulation.horizons.len() * self.regulation.n_s * self.regulation.n_d
         } else {
             let per_axis = self.sampling.points_per_axis() + 1;
-            self.sampling.terminal_times().len() * per_axis * per_axis
+            let times = self.sampling.terminal_times().len();
+            // the grid, and the stopping candidates (two lateral ends each)
+            times * per_axis * per_axis
+                + if self.task.stop_candidates {
+                    2 * times
+                } else {
+                    0
+                }
         }
     }
 
@@ -347,6 +358,10 @@ impl PlannerConfig {
             if !(value.is_finite() && value >= 0.0) {
                 return bad(field, value, "must be finite and >= 0");
             }
+        }
+        let share = self.task.stop_decel_share;
+        if !(share.is_finite() && share > 0.0 && share <= 1.0) {
+            return bad("task.stop_decel_share", share, "must be in (0, 1]");
         }
         if let LateralRange::Fixed { min, max } = self.lateral
             && !(min.is_finite() && max.is_finite() && min < max)

@@ -2,7 +2,7 @@
 //! prediction term.
 
 use amble_sampling::CandidateBatch;
-use amble_world::World;
+use amble_world::{StopProfile, World};
 
 use crate::config::{CostWeights, PredictionConfig};
 use crate::plan::CostTerms;
@@ -12,12 +12,16 @@ use crate::plan::CostTerms;
 ///   w_v\big(\lVert v_{tail} - v_{des}\rVert_2 + (v_N - v_{des})^2\big) +
 ///   w_d\,\frac{\sum_k |d_k| + 5|d_N|}{N + 5} + w_p\,P_c. $$
 /// The jerk integrals run over the un-padded part `[0, T]` (the padding has
-/// zero jerk), as the rectangle rule on the grid.
+/// zero jerk), as the rectangle rule on the grid. With a `stop` to make
+/// (a destination, the route's end) `v_des` at each sample is capped by the
+/// stop's profile at the sample's `s`, `min(v_des, v_cap(s_k))`
+/// ([`StopProfile::speed_cap`]); without one it is the peer's constant.
 #[must_use]
 pub fn baseline_terms(
     batch: &CandidateBatch,
     c: usize,
     v_des: f64,
+    stop: Option<&StopProfile>,
     w: &CostWeights,
     prediction: f64,
 ) -> CostTerms {
@@ -36,12 +40,15 @@ pub fn baseline_terms(
         * dt;
     let v = &batch.v[r.clone()];
     let n = v.len();
-    let tail: f64 = v[n - n / 2..]
-        .iter()
-        .map(|x| (x - v_des) * (x - v_des))
+    // the target at each sample: v_des, capped by the stop's profile at the
+    // sample's own s where the task asks for a stop
+    let s = &batch.s[r.clone()];
+    let target = |k: usize| stop.map_or(v_des, |p| v_des.min(p.speed_cap(s[k])));
+    let tail: f64 = (n - n / 2..n)
+        .map(|k| (v[k] - target(k)) * (v[k] - target(k)))
         .sum::<f64>()
         .sqrt();
-    let vo = tail + (v[n - 1] - v_des).powi(2);
+    let vo = tail + (v[n - 1] - target(n - 1)).powi(2);
     let d = &batch.d[r];
     let dist = (d.iter().map(|x| x.abs()).sum::<f64>() + 5.0 * d[n - 1].abs()) / (n + 4) as f64;
     let mut t = CostTerms {
@@ -163,7 +170,7 @@ mod tests {
     fn baseline_terms_equal_hand_computed_values() {
         let b = one_candidate();
         let w = CostWeights::default();
-        let t = baseline_terms(&b, 0, 1.0, &w, 0.7);
+        let t = baseline_terms(&b, 0, 1.0, None, &w, 0.7);
         // ∫ s⃛² dt over the 4 un-padded samples: (1 + 4 + 9 + 16)·0.1
         assert_relative_eq!(t.jerk_long, 0.2 * 3.0, epsilon = 1e-12);
         // (0.25 + 0.25 + 1 + 0)·0.1
@@ -199,10 +206,10 @@ mod tests {
             distance_to_reference: 0.0,
             prediction: 0.0,
         };
-        let u = baseline_terms(&b, 0, 1.0, &unit, 0.7);
+        let u = baseline_terms(&b, 0, 1.0, None, &unit, 0.7);
         assert_relative_eq!(u.jerk_long, 3.0, epsilon = 1e-12);
         assert_relative_eq!(u.distance_to_reference, 4.0 / 9.0, epsilon = 1e-12);
-        assert_relative_eq!(baseline_terms(&b, 0, 1.0, &zero, 0.7).total, 0.0);
+        assert_relative_eq!(baseline_terms(&b, 0, 1.0, None, &zero, 0.7).total, 0.0);
     }
 
     #[test]

@@ -14,7 +14,7 @@
 //!     amble::device::bundled_walker())?;
 //! let start = planner.initial_point(&scenario.task.initial, scenario.task.t0, &scenario.world)?;
 //! let state = PlanningState { t: scenario.task.t0, cartesian: start.cartesian(),
-//!     frenet: Some(start), desired_speed: 1.0 };
+//!     frenet: Some(start), desired_speed: 1.0, stop_at: None };
 //! let plan = planner.plan(&state, &scenario.world, None)?;
 //! assert_eq!(plan.status, PlanStatus::Ok);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -25,6 +25,7 @@ mod cost;
 mod plan;
 mod planner;
 mod proposed;
+pub mod task;
 
 pub use amble_device as device;
 pub use amble_feasibility as feasibility;

@@ -106,6 +106,11 @@ pub struct PlanningState {
     pub frenet: Option<TrajectoryPoint>,
     /// Desired (nominal) speed, m/s.
     pub desired_speed: f64,
+    /// Arc length where the task asks the device to be at rest (a
+    /// destination; [`Planner::stop_at`]), m. `None`: drive on. Either way
+    /// the planner stops before the end of the mapped route
+    /// ([`crate::task::hard_end`]).
+    pub stop_at: Option<f64>,
 }
 
 /// A planner for one device: reusable buffers, so a cycle allocates
@@ -130,6 +135,8 @@ pub struct Planner {
     checked: Vec<bool>,
     /// Candidate indices by ascending cost ([`FeasibilityMode::CheapestFirst`]).
     order: Vec<usize>,
+    /// Terminal times of the baseline's stopping candidates.
+    stop_times: Vec<f64>,
     /// Most candidates a cycle can have (the per-candidate buffers, and each
     /// plan's, are reserved to it, so no cycle grows them).
     capacity: usize,
@@ -210,6 +217,7 @@ impl Planner {
             terminal_scratch: TerminalScratch::default(),
             checked: Vec::with_capacity(capacity),
             order: Vec::with_capacity(capacity),
+            stop_times: Vec::with_capacity(config.sampling.terminal_times().len()),
             capacity,
             checker,
             batch,
@@ -289,36 +297,27 @@ impl Planner {
         })
     }
 
-    /// Desired speed at a state: for a vehicle the peer's rule (remaining
-    /// distance to the goal over remaining time to the middle of the goal's
-    /// time window, within ±5 m/s of the current speed); for walkers and
-    /// robots the device's pace. Always within `[0, v_limit]`.
+    /// Desired speed at a state for `task` under the configured rule
+    /// ([`crate::task::desired_speed`], [`crate::task::DesiredSpeedRule`]):
+    /// the device's pace, arriving inside the goal's windows (or the
+    /// peer's rule). Always within `[0, v_max]`.
     #[must_use]
     pub fn desired_speed(&self, task: &Task, state: &TrajectoryPoint, t: f64) -> f64 {
-        let pace = self.device.desired_speed;
-        let v = match (self.device.kind, task.goal.time) {
-            (DeviceKind::Vehicle, Some(window)) => {
-                let remaining_t = window.mid() - t;
-                let remaining_s = task.goal.s_goal - state.s;
-                let v = if remaining_t > 0.1 && remaining_s > 0.0 {
-                    remaining_s / remaining_t
-                } else {
-                    pace
-                };
-                // arrive with a speed inside the goal's window (10 % inside
-                // its ends), within ±5 m/s of the current speed
-                let v = match task.goal.velocity {
-                    Some(w) => {
-                        let margin = 0.1 * (w.end - w.start);
-                        v.clamp(w.start + margin, (w.end - margin).max(w.start + margin))
-                    }
-                    None => v,
-                };
-                v.clamp(state.v - 5.0, state.v + 5.0)
-            }
-            _ => pace,
-        };
-        v.clamp(0.0, self.device.limits.v_max)
+        crate::task::desired_speed(
+            self.config.task.desired_speed,
+            &self.device,
+            task,
+            state.s,
+            state.v,
+            t,
+        )
+    }
+
+    /// Where `task` asks the device to come to rest
+    /// ([`PlanningState::stop_at`]).
+    #[must_use]
+    pub fn stop_at(&self, task: &Task) -> Option<f64> {
+        crate::task::stop_at(task)
     }
 
     /// Footprint–obstacle distance at a state (m; ∞ without obstacles).
@@ -425,6 +424,17 @@ impl Planner {
             l.min(self.device.limits.v_max)
         });
         let mut timing = StageTiming::default();
+        // the task's stop (destination) and the route's hard end
+        let hard_end = crate::task::hard_end(world, &self.device, cfg.feasibility.safety_margin);
+        let stop = crate::task::stop_profile(
+            &cfg.task,
+            &self.device,
+            state.stop_at,
+            hard_end,
+            start.s,
+            v_limit,
+            cfg.sampling.horizon,
+        );
 
         // 1–2. terminal set and polynomials
         let t = Instant::now();
@@ -441,6 +451,7 @@ impl Planner {
                 &self.device,
                 cfg,
                 v_limit,
+                stop,
                 &mut self.specs,
                 &mut self.r_ep,
             );
@@ -467,6 +478,16 @@ impl Planner {
             {
                 self.specs
                     .extend(self.terminals.iter().copied().map(CandidateSpec::from));
+            }
+            if let (true, Some(stop)) = (cfg.task.stop_candidates, stop) {
+                push_stop_candidates(
+                    &mut self.specs,
+                    &mut self.stop_times,
+                    &cfg.sampling,
+                    &start,
+                    stop.s_stop,
+                    [start.d, 0.5 * (d_min + d_max)],
+                );
             }
             self.r_ep.resize(self.specs.len(), 0.0);
         }
@@ -549,6 +570,13 @@ impl Planner {
         }
         self.checked.clear();
         self.checked.resize(n, check_all);
+        if check_all {
+            for i in 0..n {
+                if beyond(&self.batch, i, hard_end) {
+                    mark_beyond(&mut self.report, i);
+                }
+            }
+        }
         timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
 
         // 5. cost and selection
@@ -566,7 +594,14 @@ impl Planner {
         let mut best: Option<(usize, f64)> = None;
         for i in 0..self.batch.len() {
             let pred = self.prediction.cost(&self.batch, i, radius);
-            let mut terms = baseline_terms(&self.batch, i, state.desired_speed, &cfg.cost, pred);
+            let mut terms = baseline_terms(
+                &self.batch,
+                i,
+                state.desired_speed,
+                stop.as_ref(),
+                &cfg.cost,
+                pred,
+            );
             match (cfg.method, objective) {
                 (Method::Proposed | Method::MomentumOnly, Some(j)) => {
                     terms.momentum = j[i];
@@ -595,6 +630,7 @@ impl Planner {
                 &mut self.order,
                 &mut self.report,
                 &mut self.checked,
+                hard_end,
             );
             timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
         }
@@ -659,6 +695,7 @@ impl Planner {
                         &self.device,
                         cfg,
                         v_limit,
+                        hard_end,
                         &mut self.scratch,
                         &mut self.checker,
                         &mut self.scratch_report,
@@ -811,12 +848,16 @@ fn cheapest_feasible(
     order: &mut Vec<usize>,
     report: &mut FeasibilityReport,
     checked: &mut [bool],
+    hard_end: f64,
 ) -> Option<(usize, f64)> {
     order.clear();
     order.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
     order.sort_unstable_by(|&a, &b| costs[a].total.total_cmp(&costs[b].total).then(a.cmp(&b)));
     for &i in order.iter() {
-        let set = checker.check_candidate(batch, world, i);
+        let mut set = checker.check_candidate(batch, world, i);
+        if beyond(batch, i, hard_end) {
+            set.insert(amble_feasibility::Reason::Collision);
+        }
         report.per_candidate[i] = set;
         checked[i] = true;
         for r in set.iter() {
@@ -831,6 +872,58 @@ fn cheapest_feasible(
 }
 
 /// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.
+/// Whether candidate `c` reaches past `hard_end` (the route's hard end,
+/// [`crate::task::hard_end`]) anywhere on the grid, padding included.
+pub(crate) fn beyond(batch: &CandidateBatch, c: usize, hard_end: f64) -> bool {
+    batch.s[batch.row(c)].iter().any(|&s| s > hard_end + 1e-9)
+}
+
+/// Records that candidate `i` leaves the mapped route (counted as a
+/// collision with the corridor's end) in a report filled by the checker.
+fn mark_beyond(report: &mut FeasibilityReport, i: usize) {
+    let set = &mut report.per_candidate[i];
+    if set.is_empty() {
+        report.feasible -= 1;
+    }
+    if !set.contains(amble_feasibility::Reason::Collision) {
+        set.insert(amble_feasibility::Reason::Collision);
+        report.counts[amble_feasibility::Reason::Collision.index()] += 1;
+    }
+}
+
+/// Stopping candidates for the baseline: the position-target quintic to
+/// `(s_stop, 0, 0)` at every terminal time of the grid, for each lateral
+/// target in `d_ends` (a stop already passed is a hold where the device is).
+fn push_stop_candidates(
+    specs: &mut Vec<CandidateSpec>,
+    times: &mut Vec<f64>,
+    sampling: &amble_sampling::SamplingConfig,
+    start: &FrenetStart,
+    s_stop: f64,
+    d_ends: [f64; 2],
+) {
+    let s1 = s_stop.max(start.s);
+    sampling.terminal_times_into(times);
+    for (i, &t_end) in times.iter().enumerate() {
+        for (j, d_end) in d_ends.into_iter().enumerate() {
+            specs.push(CandidateSpec {
+                t_end,
+                longitudinal: Longitudinal::Position {
+                    s1,
+                    s_d1: 0.0,
+                    s_dd1: 0.0,
+                },
+                d_end,
+                index: [
+                    u16::try_from(i).unwrap_or(u16::MAX),
+                    u16::MAX - 1,
+                    u16::try_from(j).unwrap_or(u16::MAX),
+                ],
+            });
+        }
+    }
+}
+
 pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec<TrajectoryPoint>) {
     out.clear();
     let r = batch.row(c);
@@ -919,6 +1012,7 @@ mod tests {
             },
             frenet: None,
             desired_speed: 1.0,
+            stop_at: None,
         }
     }
 

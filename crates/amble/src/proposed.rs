@@ -9,7 +9,7 @@ use amble_momentum::{
 };
 use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
-use amble_world::World;
+use amble_world::{StopProfile, World};
 
 use crate::config::PlannerConfig;
 use crate::plan::{Plan, PlanStatus, PolishRecord, TrajectoryPoint};
@@ -123,6 +123,8 @@ struct WorldEnv<'a> {
     obstacles: &'a [Vec<FrenetObstacle>],
     sigma2: &'a [f64],
     interaction: InteractionConfig,
+    /// The task's stop (destination, route end): caps `v_des(s)`.
+    stop: Option<StopProfile>,
     /// `1/σ_r` of the interaction ramp.
     inv_sigma_r: f64,
 }
@@ -138,8 +140,16 @@ impl Environment for WorldEnv<'_> {
     /// the pace at `s0` (measured with `lambda_j` 0.2 and `w_terminal` 10,
     /// the other weights as the defaults). The device then slows on the
     /// rough surface rather than before it.
-    fn v_des(&self, _s: f64) -> f64 {
-        (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(self.s0))).max(0.0)
+    ///
+    /// Where the task asks for a stop, the pace is capped by the stop's
+    /// profile at the iterate's own `s` ([`StopProfile::speed_cap`]), so
+    /// the cue brakes toward the stop rather than pushing past it.
+    fn v_des(&self, s: f64) -> f64 {
+        let pace = (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(self.s0))).max(0.0);
+        match &self.stop {
+            Some(stop) => pace.min(stop.speed_cap(s)),
+            None => pace,
+        }
     }
 
     fn d_centre(&self, s: f64) -> f64 {
@@ -227,6 +237,8 @@ pub(crate) struct Proposed {
     extents: Vec<Extent>,
     /// Arc length at the start of the last refinement, m.
     s0: f64,
+    /// The stop of the last regulation (destination, route end).
+    stop: Option<StopProfile>,
 }
 
 impl Proposed {
@@ -248,6 +260,7 @@ impl Proposed {
             centre_on_reference: regulation.lateral_origin == LateralOrigin::Reference,
             centre_offset: 0.0,
             s0: 0.0,
+            stop: None,
             regulator: Regulator::new(regulation)?,
             refiner,
             targets: Vec::with_capacity(capacity),
@@ -285,10 +298,12 @@ impl Proposed {
         device: &DeviceModel,
         cfg: &PlannerConfig,
         v_limit: f64,
+        stop: Option<StopProfile>,
         specs: &mut Vec<CandidateSpec>,
         r_ep: &mut Vec<f64>,
     ) -> usize {
         self.eta_ref.clear();
+        self.stop = stop;
         let margin = cfg.feasibility.safety_margin;
         let Ok(limits) = amble_regulation::Limits::new(
             v_limit,
@@ -331,6 +346,7 @@ impl Proposed {
             v_des,
             limits,
             corridor: &world.corridor,
+            stop,
         };
         let cluster = self.regulator.regulate(&input, &free);
         self.centre_offset = cluster
@@ -487,6 +503,7 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            stop: self.stop,
         };
         let Some(shared) = self.shared.as_ref() else {
             return;
@@ -519,6 +536,7 @@ impl Proposed {
         device: &DeviceModel,
         cfg: &PlannerConfig,
         v_limit: f64,
+        hard_end: f64,
         scratch: &mut CandidateBatch,
         checker: &mut Checker,
         report: &mut FeasibilityReport,
@@ -549,6 +567,7 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            stop: self.stop,
         };
         let Some(target) = self.targets.get(c).copied() else {
             return PolishRecord {
@@ -569,7 +588,7 @@ impl Proposed {
             copy_row(batch, c, scratch);
             amble_sampling::to_cartesian(scratch, &world.reference);
             checker.check(scratch, world, state.t, report);
-            if report.feasible == 1 {
+            if report.feasible == 1 && !crate::planner::beyond(scratch, 0, hard_end) {
                 write_row(scratch, 0, state.t, out);
                 applied = true;
             }

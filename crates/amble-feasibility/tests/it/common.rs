@@ -47,6 +47,7 @@ pub fn device() -> DeviceModel {
             a_lat_max: Some(1.0),
         },
         desired_speed: 1.0,
+        stop_at: None,
     }
 }
 

@@ -26,6 +26,7 @@ fn d_nom_avoids_an_obstacle_on_the_centre_line() {
         v_des: 1.0,
         limits: walker_limits(),
         corridor: &corridor,
+        stop: None,
     };
     let c = reg.regulate(&input, &free);
     for h in &c.horizons {
@@ -77,6 +78,7 @@ fn buffers_are_reused_after_warm_up() {
         v_des: 1.0,
         limits: walker_limits(),
         corridor: &corridor,
+        stop: None,
     };
     let _ = reg.regulate(&input, &free);
     let c = reg.cluster();

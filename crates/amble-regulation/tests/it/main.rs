@@ -48,6 +48,7 @@ pub fn run_free(
         v_des,
         limits,
         corridor,
+        stop: None,
     };
     reg.regulate(&input, &|_: f64, _: f64, _: f64| true).clone()
 }

@@ -80,6 +80,7 @@ fn run(case: &Case) -> RegulatedCluster {
         v_des: case.v_des,
         limits: case.limits,
         corridor: &corridor,
+        stop: None,
     };
     reg.regulate(&input, &free).clone()
 }

@@ -96,6 +96,7 @@ fn every_candidate_carries_the_minimiser_and_its_r_ep() {
         v_des: 1.0,
         limits: crate::walker_limits(),
         corridor: &corridor,
+        stop: None,
     };
     let mut reg = Regulator::new(cfg.clone()).unwrap();
     let c = reg.regulate(&input, &|_: f64, _: f64, _: f64| true);

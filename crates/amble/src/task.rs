@@ -1,0 +1,169 @@
+//! What the task asks of the speed, shared by every method: the desired
+//! pace (the device's, arriving inside a goal's time window; or the peer's
+//! rule), the stop at a destination, and the route's hard end.
+
+use amble_device::{DeviceKind, DeviceModel};
+use amble_world::{GoalKind, StopProfile, Task, World};
+
+/// How the desired speed `v_des` of a cycle is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DesiredSpeedRule {
+    /// The device's nominal pace (for a vehicle the larger of its profile's
+    /// `desired_speed` and the task's initial speed, so that recorded
+    /// traffic behind it is not made to run into it), changed only as far
+    /// as needed to arrive inside the goal's time window (10 % inside each
+    /// end) and, for a vehicle, inside the goal's speed window. A window
+    /// of `[0, 1000]` s gives the pace, not a crawl.
+    #[default]
+    Pace,
+    /// The peer's (Frenetix) rule: for a vehicle, the remaining distance to
+    /// the goal over the remaining time to the middle of its time window,
+    /// within ±5 m/s of the current speed (`configs/peer_compat.toml`).
+    Peer,
+}
+
+/// The task side of the planner's configuration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TaskConfig {
+    /// How the desired speed is chosen. Default [`DesiredSpeedRule::Pace`].
+    pub desired_speed: DesiredSpeedRule,
+    /// Share `∈ (0, 1]` of the device's braking limit used to come to rest
+    /// at a destination or before the route's end (the stop's `a_b`,
+    /// [`StopProfile`]); its jerk is the same share of the longitudinal
+    /// jerk limit (twice `a_b` per second without one). Default 0.5: the
+    /// walker stops at 0.25 m/s², within its 0.5 m/s² comfort limit.
+    pub stop_decel_share: f64,
+    /// Add stopping candidates (`(s_stop, 0, 0)` at every horizon) to the
+    /// baseline's grid while a stop is within reach: the peer's grid has
+    /// only velocity-keeping ends and cannot put the device at rest at a
+    /// point. Default true.
+    pub stop_candidates: bool,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        Self {
+            desired_speed: DesiredSpeedRule::Pace,
+            stop_decel_share: 0.5,
+            stop_candidates: true,
+        }
+    }
+}
+
+/// The desired speed at arc length `s`, speed `v` and time `t` for `task`
+/// (see [`DesiredSpeedRule`]), within `[0, v_max]` of the device. The stop
+/// at a destination is not part of it: the planner caps the speed it aims
+/// for with the stop's profile ([`stop_profile`]).
+#[must_use]
+pub fn desired_speed(
+    rule: DesiredSpeedRule,
+    device: &DeviceModel,
+    task: &Task,
+    s: f64,
+    v: f64,
+    t: f64,
+) -> f64 {
+    let vehicle = device.kind == DeviceKind::Vehicle;
+    let pace = device.desired_speed;
+    let goal = &task.goal;
+    let region = goal.kind == GoalKind::Region;
+    let out = match (rule, vehicle, goal.time) {
+        (DesiredSpeedRule::Peer, true, Some(window)) if region => {
+            let remaining_t = window.mid() - t;
+            let remaining_s = goal.s_goal - s;
+            let v_des = if remaining_t > 0.1 && remaining_s > 0.0 {
+                remaining_s / remaining_t
+            } else {
+                pace
+            };
+            speed_window(goal.velocity, v_des).clamp(v - 5.0, v + 5.0)
+        }
+        (DesiredSpeedRule::Peer, _, _) => pace,
+        (DesiredSpeedRule::Pace, _, _) => {
+            let pace = if vehicle {
+                pace.max(task.initial.v)
+            } else {
+                pace
+            };
+            let mut v_des = pace;
+            if let (true, Some(w)) = (region, goal.time) {
+                let remaining = goal.s_goal - s;
+                let margin = 0.1 * (w.end - w.start).max(0.0);
+                let (early, late) = (w.start + margin, w.end - margin);
+                if remaining > 0.0 {
+                    // fast enough not to arrive after the window, slow
+                    // enough not to arrive before it
+                    if late - t > 0.1 {
+                        v_des = v_des.max(remaining / (late - t));
+                    }
+                    if early - t > 0.1 {
+                        v_des = v_des.min(remaining / (early - t));
+                    }
+                }
+            }
+            if vehicle && !goal.asks_for_stop() {
+                v_des = speed_window(goal.velocity, v_des);
+            }
+            v_des
+        }
+    };
+    out.clamp(0.0, device.limits.v_max)
+}
+
+/// `v` moved inside a goal's speed window, 10 % inside its ends.
+fn speed_window(window: Option<amble_world::Interval>, v: f64) -> f64 {
+    match window {
+        Some(w) => {
+            let margin = 0.1 * (w.end - w.start);
+            v.clamp(w.start + margin, (w.end - margin).max(w.start + margin))
+        }
+        None => v,
+    }
+}
+
+/// Where a task asks the device to be at rest: the goal's `s_goal` when the
+/// goal asks for a stop ([`amble_world::GoalRegion::asks_for_stop`]).
+#[must_use]
+pub fn stop_at(task: &Task) -> Option<f64> {
+    task.goal.asks_for_stop().then_some(task.goal.s_goal)
+}
+
+/// The route's hard end: the largest arc length the device's reference
+/// point may reach, so that its front (plus the safety margin) stays on the
+/// mapped walkway or road, `s_end − front − margin`.
+#[must_use]
+pub fn hard_end(world: &World, device: &DeviceModel, margin: f64) -> f64 {
+    world.corridor.s_end() - device.front_extent() - margin
+}
+
+/// The stop this cycle must respect: at `stop_at` (a destination) or
+/// before `hard_end`, whichever comes first, braking at `a_b =
+/// stop_decel_share · brake limit`. `None` while the stop is out of reach:
+/// farther than the horizon at `v_limit` plus the braking distance from
+/// `v_limit` (then the cap cannot bind, and the cycle is the one without
+/// a stop).
+#[must_use]
+pub fn stop_profile(
+    cfg: &TaskConfig,
+    device: &DeviceModel,
+    stop_at: Option<f64>,
+    hard_end: f64,
+    s0: f64,
+    v_limit: f64,
+    horizon: f64,
+) -> Option<StopProfile> {
+    let s_stop = stop_at.map_or(hard_end, |s| s.min(hard_end));
+    let decel = (cfg.stop_decel_share * device.limits.brake_limit()).max(1e-3);
+    let jerk = device
+        .limits
+        .j_long_max
+        .map_or(2.0 * decel, |j| cfg.stop_decel_share * j);
+    let reach = v_limit * horizon + v_limit * v_limit / (2.0 * decel) + 1.0;
+    (s_stop - s0 < reach).then_some(StopProfile {
+        s_stop,
+        decel,
+        jerk,
+    })
+}
