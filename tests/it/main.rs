@@ -10,3 +10,4 @@ mod golden;
 mod inspect;
 mod malformed;
 mod robustness;
+mod task;

@@ -764,7 +764,7 @@ mod tests {
             let v = p.speed_cap(p.s_stop - gap);
             prop_assert!(v * v <= 2.0 * p.decel * gap + 1e-12);
             prop_assert!(p.speed_cap(p.s_stop - gap - more) >= v);
-            prop_assert_eq!(p.speed_cap(p.s_stop + more), 0.0);
+            prop_assert!(p.speed_cap(p.s_stop + more).abs() < 1e-300);
         }
 
         /// The nominal motion never passes the stop, never goes backwards

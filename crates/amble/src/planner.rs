@@ -840,6 +840,10 @@ impl Planner {
 /// cost (ties by index, so the winner is the one [`FeasibilityMode::All`]
 /// selects) until one passes, recording each checked one in `report` and
 /// `checked`; returns the winner and its cost.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the cycle's buffers, passed through"
+)]
 fn cheapest_feasible(
     checker: &Checker,
     batch: &CandidateBatch,

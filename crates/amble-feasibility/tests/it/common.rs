@@ -47,7 +47,6 @@ pub fn device() -> DeviceModel {
             a_lat_max: Some(1.0),
         },
         desired_speed: 1.0,
-        stop_at: None,
     }
 }
 

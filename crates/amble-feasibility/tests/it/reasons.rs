@@ -16,8 +16,9 @@ fn violating(reason: Reason) -> (amble_sampling::CandidateBatch, amble_world::Wo
         Reason::Acceleration => b.a[k] = 1.5,
         Reason::Jerk => b.d_ddd[k] = -3.0,
         Reason::Curvature => {
-            // slow enough that yaw rate (0.25) and v²κ (0.025) stay legal
-            b.v[k] = 0.1;
+            // slow enough that yaw rate (0.75) and v²κ (0.225) stay legal,
+            // fast enough (above the 0.2 m/s pivot speed) to be checked
+            b.v[k] = 0.3;
             b.kappa[k] = 2.5;
         }
         Reason::YawRate => {
@@ -150,7 +151,7 @@ fn peer_compat_ignores_the_padded_part() {
     let mut b = straight(1.0, 0.0);
     b.meta[0].valid_samples = 20;
     b.kappa[25] = 2.5;
-    b.v[25] = 0.1;
+    b.v[25] = 0.3;
     b.a[26] = 5.0;
     let amble = run(FeasibilityConfig::default(), &b, &world(vec![]), 0.0);
     assert_eq!(
@@ -225,4 +226,36 @@ fn invalid_inputs_are_refused_at_construction() {
         Checker::new(FeasibilityConfig::default(), &bad_limit),
         Err(amble_feasibility::Error::Device(_))
     ));
+}
+
+/// Below the pivot speed a walker (which turns on the spot) is held to its
+/// yaw rate only: a sharp curvature and curvature rate at 0.1 m/s pass,
+/// the same at 0.3 m/s do not, and a vehicle is held to both at any speed.
+#[test]
+fn a_walker_pivots_below_the_pivot_speed_and_a_vehicle_never_does() {
+    let sharp = |v: f64| {
+        let mut b = straight(1.0, 0.0);
+        b.v[12] = v;
+        b.kappa[12] = 8.0; // κv = 0.8 ≤ 1 rad/s at 0.1 m/s
+        b.kappa_dot[13] = 30.0;
+        b.v[13] = v;
+        b
+    };
+    let w = world(vec![]);
+    let slow = run(FeasibilityConfig::default(), &sharp(0.1), &w, 0.0);
+    assert!(slow.is_feasible(0), "{:?}", slow.per_candidate[0]);
+    let fast = run(FeasibilityConfig::default(), &sharp(0.3), &w, 0.0);
+    assert!(fast.per_candidate[0].contains(Reason::Curvature));
+    assert!(fast.per_candidate[0].contains(Reason::CurvatureRate));
+    let off = FeasibilityConfig {
+        pivot_speed: 0.0,
+        ..FeasibilityConfig::default()
+    };
+    assert!(run(off, &sharp(0.1), &w, 0.0).per_candidate[0].contains(Reason::Curvature));
+    let mut car = device();
+    car.kind = amble_device::DeviceKind::Vehicle;
+    let mut checker = Checker::new(FeasibilityConfig::default(), &car).expect("checker");
+    let mut report = FeasibilityReport::default();
+    checker.check(&sharp(0.1), &w, 0.0, &mut report);
+    assert!(report.per_candidate[0].contains(Reason::Curvature));
 }

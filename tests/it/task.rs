@@ -1,0 +1,363 @@
+//! What a walker must always do, whatever the scenario (issue 11): reach
+//! every bundled walkway's goal with both methods and stop where the goal
+//! says stop, within the comfort limits; never plan past the end of the
+//! mapped route; leave rest off the centre line with a heading error; give
+//! way to a passing pedestrian and then go on.
+
+use amble::path::CartesianState;
+use amble::world::{Corridor, GoalKind, GoalRegion, Interval, Shape, SurfaceProfile, Task, World};
+use amble::{Method, PlanStatus, Planner, PlannerConfig, PlanningState};
+use amble_eval::{RunResult, SimConfig, StopReason};
+use proptest::prelude::*;
+
+use crate::common::{default_device, run, scenario, walkways};
+
+const METHODS: [Method; 2] = [Method::Baseline, Method::Proposed];
+
+/// Every executed state keeps the device's body inside the corridor (its
+/// half-width around the executed offset) and short of the route's end.
+fn assert_on_the_walkway(r: &RunResult, world: &World, half_width: f64, hard_end: f64, what: &str) {
+    for e in &r.executed {
+        let p = &e.point;
+        let (right, left) = world.corridor.bounds(p.s);
+        assert!(
+            p.d - half_width >= right - 1e-6 && p.d + half_width <= left + 1e-6,
+            "{what}: t = {:.1} s, d = {:.3} outside the corridor [{right:.2}, {left:.2}]",
+            p.t,
+            p.d
+        );
+        assert!(
+            p.s <= hard_end + 1e-6,
+            "{what}: t = {:.1} s at s = {:.3}, past the route's end {hard_end:.3}",
+            p.t,
+            p.s
+        );
+    }
+}
+
+/// Both methods reach every bundled walkway's goal with no collision,
+/// never leave the walkway, and where the goal asks for a stop they are at
+/// rest inside it at the end.
+#[test]
+fn both_methods_reach_every_walkway_goal_and_stop_where_asked() {
+    for path in walkways() {
+        let sc = amble::scenario::load(&path).expect("bundled walkway loads");
+        let device = default_device(&sc);
+        let hard_end = amble::task::hard_end(&sc.world, &device, 0.2);
+        for method in METHODS {
+            let what = format!("{} {}", sc.name, method.name());
+            let r = run(&sc, method, &SimConfig::default());
+            assert_eq!(r.stop, StopReason::Goal, "{what}: {:?}", r.metrics.outcome);
+            assert!(!r.metrics.outcome.collision, "{what}");
+            assert_on_the_walkway(&r, &sc.world, device.half_width(), hard_end, &what);
+            if sc.task.goal.asks_for_stop() {
+                let last = r.executed.last().expect("a run has states");
+                assert!(last.point.v <= 0.05, "{what}: ends at {} m/s", last.point.v);
+            }
+        }
+    }
+}
+
+/// The stop inside a 0.25 m goal circle is made within the walker's
+/// comfort limits: braking never beyond `a_max`, jerk never beyond
+/// `j_max`, at rest inside the circle, and the goal's centre not passed by
+/// more than the circle's radius.
+#[test]
+fn the_stop_inside_a_small_goal_stays_within_the_comfort_limits() {
+    let sc = scenario("walkway/stop_in_goal.toml");
+    let device = default_device(&sc);
+    let (a_max, j_max) = (device.limits.a_max, device.limits.j_long_max.unwrap_or(2.0));
+    for method in METHODS {
+        let what = format!("stop_in_goal {}", method.name());
+        let r = run(&sc, method, &SimConfig::default());
+        assert_eq!(r.stop, StopReason::Goal, "{what}");
+        let last = r.executed.last().expect("states");
+        assert!(last.point.v <= 0.05, "{what}: v = {}", last.point.v);
+        assert!(
+            (last.point.s - sc.task.goal.s_goal).abs() <= 0.25,
+            "{what}: stopped at s = {} for a goal at {}",
+            last.point.s,
+            sc.task.goal.s_goal
+        );
+        for e in &r.executed {
+            assert!(
+                e.point.s_dd >= -a_max - 1e-6,
+                "{what}: s_dd = {}",
+                e.point.s_dd
+            );
+            assert!(
+                e.point.s_ddd.abs() <= j_max + 1e-6,
+                "{what}: jerk {}",
+                e.point.s_ddd
+            );
+        }
+        let passed = r.executed.iter().map(|e| e.point.s).fold(0.0, f64::max);
+        assert!(
+            passed <= sc.task.goal.s_goal + 0.25,
+            "{what}: went on to {passed}"
+        );
+    }
+}
+
+/// A straight 2.4 m walkway of length `len` along x (corridor with its end).
+fn straight_walkway(len: f64) -> World {
+    let reference = amble::path::ReferencePath::from_polyline(&[[0.0, 0.0], [len, 0.0]])
+        .expect("straight path");
+    World {
+        name: "straight".into(),
+        reference,
+        corridor: Corridor::constant(-1.2, 1.2)
+            .expect("corridor")
+            .with_end(len),
+        obstacles: Vec::new(),
+        surface: SurfaceProfile::default(),
+        speed_limit: None,
+        dt: 0.1,
+    }
+}
+
+fn task(world: &World, x: f64, v: f64, heading: f64, goal: GoalRegion) -> Task {
+    let _ = world;
+    Task {
+        initial: CartesianState {
+            x,
+            y: 0.0,
+            theta: heading,
+            kappa: 0.0,
+            v,
+            a: 0.0,
+        },
+        t0: 0.0,
+        goal,
+        time_limit: 30.0,
+    }
+}
+
+fn survival(until: f64) -> GoalRegion {
+    GoalRegion {
+        kind: GoalKind::Survival,
+        shapes: Vec::new(),
+        time: Some(Interval {
+            start: 0.0,
+            end: until,
+        }),
+        velocity: None,
+        orientation: None,
+        s_goal: f64::INFINITY,
+    }
+}
+
+fn stop_goal(s: f64) -> GoalRegion {
+    GoalRegion {
+        kind: GoalKind::Region,
+        shapes: vec![Shape::Circle {
+            radius: 0.3,
+            center: [s, 0.0],
+        }],
+        time: None,
+        velocity: Some(Interval {
+            start: 0.0,
+            end: 0.05,
+        }),
+        orientation: None,
+        s_goal: s,
+    }
+}
+
+/// Drives `planner` in closed loop from the task's start for `steps`
+/// cycles; returns every selected plan and the executed arc lengths.
+fn drive(
+    planner: &mut Planner,
+    world: &World,
+    task: &Task,
+    steps: usize,
+) -> (Vec<amble::Plan>, Vec<f64>) {
+    let mut p = planner
+        .initial_point(&task.initial, task.t0, world)
+        .expect("start on the path");
+    let mut plans = Vec::new();
+    let mut executed = vec![p.s];
+    let mut prev: Option<amble::Plan> = None;
+    for k in 0..steps {
+        let t = task.t0 + k as f64 * 0.1;
+        let state = PlanningState {
+            t,
+            cartesian: p.cartesian(),
+            frenet: Some(p),
+            desired_speed: planner.desired_speed(task, &p, t),
+            stop_at: planner.stop_at(task),
+        };
+        let plan = planner.plan(&state, world, prev.as_ref()).expect("plans");
+        p = plan.sample_at(t + 0.1).expect("a plan covers one step");
+        p.t = t + 0.1;
+        executed.push(p.s);
+        plans.push(plan.clone());
+        prev = Some(plan);
+    }
+    (plans, executed)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// Whatever the goal (a stop anywhere on the walkway, or none: drive on
+    /// until the time is up) and the start speed, no plan that the
+    /// planner calls Ok reaches past the route's hard end, and a start from
+    /// which the comfort stop fits before the end never gets past it.
+    #[test]
+    fn never_plans_past_the_routes_end(
+        len in 8.0_f64..20.0,
+        start_gap in 1.0_f64..7.0,
+        v0 in 0.0_f64..1.4,
+        goal_at in proptest::option::of(0.2_f64..1.0),
+        proposed in any::<bool>(),
+    ) {
+        let world = straight_walkway(len);
+        let device = amble::device::bundled_walker();
+        let hard_end = amble::task::hard_end(&world, &device, 0.2);
+        let x0 = (hard_end - start_gap).max(0.5);
+        let goal = goal_at.map_or_else(|| survival(30.0), |f| stop_goal(x0 + f * (len - x0)));
+        let task = task(&world, x0, v0, 0.0, goal);
+        let method = if proposed { Method::Proposed } else { Method::Baseline };
+        let mut planner = Planner::new(PlannerConfig::for_method(method), device.clone()).unwrap();
+        let (plans, executed) = drive(&mut planner, &world, &task, 60);
+        for plan in plans.iter().filter(|p| p.status == PlanStatus::Ok) {
+            let s_max = plan.trajectory.iter().map(|q| q.s).fold(f64::MIN, f64::max);
+            prop_assert!(s_max <= hard_end + 1e-6, "an Ok plan reaches {s_max} > {hard_end}");
+        }
+        let braking = v0 * v0 / (2.0 * device.limits.brake_limit());
+        if x0 + braking < hard_end {
+            let s_max = executed.iter().copied().fold(f64::MIN, f64::max);
+            prop_assert!(s_max <= hard_end + 1e-6, "drove to {s_max} > {hard_end}");
+        }
+    }
+}
+
+/// Time (s) until the executed speed first exceeds `v`, if it does.
+fn time_to_speed(r: &RunResult, v: f64) -> Option<f64> {
+    r.executed.iter().find(|e| e.point.v > v).map(|e| e.point.t)
+}
+
+/// At rest off the centre line, up to half the free half-width, with a
+/// heading error up to 0.4 rad either way, and the way ahead free: both
+/// methods are moving (above 5 cm/s) within 1 s and drive on.
+#[test]
+fn a_walker_leaves_rest_off_the_centre_line_with_a_heading_error() {
+    let world = straight_walkway(30.0);
+    let device = amble::device::bundled_walker();
+    let free = 1.2 - device.half_width() - 0.2;
+    for (d, heading) in [
+        (0.5 * free, 0.4),
+        (-0.5 * free, -0.4),
+        (0.5 * free, -0.4),
+        (0.0, 0.4),
+    ] {
+        for method in METHODS {
+            let mut t = task(&world, 2.0, 0.0, heading, survival(8.0));
+            t.initial.y = d;
+            let mut planner =
+                Planner::new(PlannerConfig::for_method(method), device.clone()).unwrap();
+            let (plans, executed) = drive(&mut planner, &world, &t, 40);
+            let what = format!("{} from d = {d:.2}, heading {heading}", method.name());
+            let moved = executed.iter().position(|&s| s > executed[0] + 0.005);
+            assert!(
+                moved.is_some_and(|k| k <= 10),
+                "{what}: first moved at step {moved:?}"
+            );
+            // and keeps going: a quarter of a metre more from 2 s to 4 s
+            assert!(
+                executed[40] - executed[20] > 0.25,
+                "{what}: {} m from 2 s to 4 s",
+                executed[40] - executed[20]
+            );
+            let emergencies = plans
+                .iter()
+                .filter(|p| p.status == PlanStatus::Emergency)
+                .count();
+            assert_eq!(emergencies, 0, "{what}: {emergencies} emergency cycles");
+        }
+    }
+}
+
+/// A car at rest 0.4 m off its lane's centre with a 0.15 rad heading error
+/// leaves rest within 1 s with both methods (it straightens while moving).
+#[test]
+fn a_car_leaves_rest_off_the_lane_centre_with_a_heading_error() {
+    let mut world = straight_walkway(200.0);
+    world.corridor = Corridor::constant(-1.75, 1.75)
+        .expect("lane")
+        .with_end(200.0);
+    let device = amble::device::bundled_vehicle();
+    for heading in [0.15, -0.15] {
+        for method in METHODS {
+            let mut t = task(&world, 5.0, 0.0, heading, survival(8.0));
+            t.initial.y = 0.4;
+            let mut planner =
+                Planner::new(PlannerConfig::for_method(method), device.clone()).unwrap();
+            let (_, executed) = drive(&mut planner, &world, &t, 30);
+            let what = format!("car {} heading {heading}", method.name());
+            let moved = executed.iter().position(|&s| s > executed[0] + 0.01);
+            assert!(
+                moved.is_some_and(|k| k <= 10),
+                "{what}: first moved at step {moved:?}"
+            );
+        }
+    }
+}
+
+/// The proposed method accelerates from rest as promptly as the baseline
+/// (time to 90 % of the pace at most 1.2 × the baseline's) on a free
+/// walkway, and within the comfort limit `a_max`.
+#[test]
+fn the_proposed_method_leaves_rest_as_promptly_as_the_baseline() {
+    let sc = scenario("walkway/stop_in_goal.toml");
+    let device = default_device(&sc);
+    let target = 0.9 * device.desired_speed;
+    let b = run(&sc, Method::Baseline, &SimConfig::default());
+    let p = run(&sc, Method::Proposed, &SimConfig::default());
+    let (tb, tp) = (time_to_speed(&b, target), time_to_speed(&p, target));
+    let (Some(tb), Some(tp)) = (tb, tp) else {
+        panic!("time to 90 % of the pace: baseline {tb:?}, proposed {tp:?}");
+    };
+    assert!(tp <= 1.2 * tb, "proposed {tp} s, baseline {tb} s");
+    assert!(p.metrics.accel_peak <= device.limits.a_max + 1e-6);
+}
+
+/// The stop-and-resume case: the walker has to give way to a pedestrian
+/// overtaking it on the left where a bollard narrows the walkway, and then
+/// goes on past the bollard within a few seconds of the pedestrian having
+/// passed it, with both methods.
+#[test]
+fn a_walker_gives_way_at_a_bollard_and_then_goes_on() {
+    let sc = scenario("walkway/stop_and_resume.toml");
+    let pedestrian = sc
+        .world
+        .obstacles
+        .iter()
+        .find(|o| o.kind == amble::world::ObstacleKind::Pedestrian)
+        .expect("the scenario has a pedestrian");
+    // when the pedestrian is past the bollard (s = 10 m)
+    let passed = (0..600)
+        .map(|k| f64::from(k) * 0.1)
+        .find(|&t| {
+            pedestrian
+                .state_at(t)
+                .is_some_and(|st| sc.world.reference.project(st.pose.x, st.pose.y, None).s > 11.0)
+        })
+        .expect("the pedestrian passes the bollard");
+    for method in METHODS {
+        let r = run(&sc, method, &SimConfig::default());
+        let what = format!("stop_and_resume {}", method.name());
+        assert_eq!(r.stop, StopReason::Goal, "{what}");
+        let beyond = r
+            .executed
+            .iter()
+            .find(|e| e.point.s > 11.0)
+            .map(|e| e.point.t)
+            .expect("passes the bollard");
+        assert!(
+            beyond <= passed + 5.0,
+            "{what}: past the bollard at {beyond} s, pedestrian at {passed} s"
+        );
+    }
+}
