@@ -361,3 +361,38 @@ fn a_walker_gives_way_at_a_bollard_and_then_goes_on() {
         );
     }
 }
+
+/// The proposed method accelerates a car from rest on a free road as
+/// promptly as the baseline: time to 90 % of the pace at most 1.2 × the
+/// baseline's.
+#[test]
+#[ignore = "not met yet: the proposed car takes more than 12 s (baseline 3.8 s); \
+            RegulationConfig::comfort_accel says why (issue 12's tuning)"]
+fn the_proposed_method_starts_a_car_as_promptly_as_the_baseline() {
+    let mut world = straight_walkway(400.0);
+    world.corridor = Corridor::constant(-1.75, 1.75)
+        .expect("lane")
+        .with_end(400.0);
+    let device = amble::device::bundled_vehicle();
+    let target = 0.9 * device.desired_speed;
+    let mut times = Vec::new();
+    for method in METHODS {
+        let t = task(&world, 5.0, 0.0, 0.0, survival(15.0));
+        let mut planner = Planner::new(PlannerConfig::for_method(method), device.clone()).unwrap();
+        let (plans, _) = drive(&mut planner, &world, &t, 120);
+        let reached = plans
+            .iter()
+            .position(|p| p.trajectory.first().is_some_and(|q| q.v > target));
+        println!(
+            "{}: 90 % of the pace after {reached:?} steps",
+            method.name()
+        );
+        times.push(reached.expect("reaches 90 % of the pace in 12 s") as f64 * 0.1);
+    }
+    assert!(
+        times[1] <= 1.2 * times[0],
+        "proposed {} s, baseline {} s",
+        times[1],
+        times[0]
+    );
+}

@@ -219,7 +219,7 @@ impl Regulator {
         let v0 = x0.s_d;
         let lim = input.limits;
         let v_max = lim.v_max();
-        let a_c = cfg.comfort_accel.min(lim.a_max());
+        let a_c = cfg.comfort_accel_for(lim.a_max());
         let v_des = input.v_des.clamp(0.0, v_max);
         let clearance = lim.clearance();
         // ξ_nom(T): the closed form of §2b item 1, or, with a stop to make,

@@ -29,7 +29,7 @@ pub enum LateralOrigin {
 /// Parameters of endpoint regulation (ALGORITHM.md §2b).
 ///
 /// Symbols ↔ fields: `ρ` = [`rho`](Self::rho), `a_c` =
-/// [`comfort_accel`](Self::comfort_accel), `Δ0_s`, `Δ0_d` =
+/// [`comfort_accel_for`](Self::comfort_accel_for), `Δ0_s`, `Δ0_d` =
 /// [`delta0_s`](Self::delta0_s), [`delta0_d`](Self::delta0_d), `n_s`, `n_d` =
 /// [`n_s`](Self::n_s), [`n_d`](Self::n_d), `λ_ep` =
 /// [`lambda_ep`](Self::lambda_ep), `W_ep = diag(w_ep)` over
@@ -52,9 +52,19 @@ pub struct RegulationConfig {
     /// `ξ_ref = (1 − ρ)·ξ_prev + ρ·ξ_nom`. Default 0.4. `ρ = 1` is used
     /// whenever there is no previous plan (first cycle, after an emergency).
     pub rho: f64,
-    /// Comfort acceleration `a_c > 0` of the nominal speed change, m/s²
-    /// (capped by the device's `a_max`). Default 0.5.
+    /// Largest comfort acceleration of the nominal speed change, m/s²
+    /// (the absolute cap of `a_c`, [`comfort_accel_for`](Self::comfort_accel_for)).
+    /// Default 0.5. Raising it to 2–3.5 for the car (with the pace cue's
+    /// bound `f_bar_s` raised to match) brings it from rest to 90 % of its
+    /// pace in 2.8–3.8 s (the baseline 3.8 s; 0.5 takes longer than 12 s),
+    /// but raised the proposed method's executed `jerk_long` p95 on the
+    /// three low-speed T-junctions from 0.50–0.56 to 1.4–2.7 m/s³, above
+    /// the baseline's: left for the tuning of issue 12.
     pub comfort_accel: f64,
+    /// Share `∈ (0, 1]` of the device's `a_max` in `a_c`. Default 0.5: the
+    /// walker ramps its pace at 0.25 m/s² (its `a_max` 0.5 bounds the whole
+    /// candidate set; the nominal motion keeps half of it in reserve).
+    pub comfort_share: f64,
     /// Share `∈ (0, 1]` of the reachable half-range of `s(T)` used as the
     /// longitudinal semi-axis `a_s`. Default 0.6.
     pub share_s: f64,
@@ -99,6 +109,7 @@ impl Default for RegulationConfig {
         Self {
             rho: 0.4,
             comfort_accel: 0.5,
+            comfort_share: 0.5,
             share_s: 0.6,
             share_d: 1.0,
             delta0_s: 1.0,
@@ -115,6 +126,14 @@ impl Default for RegulationConfig {
 }
 
 impl RegulationConfig {
+    /// The comfort acceleration `a_c` of the nominal motion for a device
+    /// whose acceleration limit is `a_max` (m/s²):
+    /// `a_c = min(comfort_accel, comfort_share · a_max)`.
+    #[must_use]
+    pub fn comfort_accel_for(&self, a_max: f64) -> f64 {
+        self.comfort_accel.min(self.comfort_share * a_max)
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -123,6 +142,12 @@ impl RegulationConfig {
     pub fn validate(&self) -> Result<()> {
         check("rho", self.rho, |v| (0.0..=1.0).contains(&v), "0 ≤ ρ ≤ 1")?;
         check("comfort_accel", self.comfort_accel, |v| v > 0.0, "> 0")?;
+        check(
+            "comfort_share",
+            self.comfort_share,
+            |v| v > 0.0 && v <= 1.0,
+            "0 < share ≤ 1",
+        )?;
         check(
             "share_s",
             self.share_s,

@@ -93,6 +93,7 @@ prop_compose! {
     fn config()(
         rho in 0.0..=1.0f64,
         comfort_accel in 0.1..2.0f64,
+        comfort_share in 0.05..=1.0f64,
         share_s in 0.05..=1.0f64,
         share_d in 0.05..=1.0f64,
         delta0_s in 0.02..2.0f64,
@@ -104,7 +105,7 @@ prop_compose! {
         clip_to_corridor in any::<bool>(),
     ) -> RegulationConfig {
         RegulationConfig {
-            rho, comfort_accel, share_s, share_d, delta0_s, delta0_d, n_s, n_d,
+            rho, comfort_accel, comfort_share, share_s, share_d, delta0_s, delta0_d, n_s, n_d,
             lambda_ep, w_ep, clip_to_corridor, ..RegulationConfig::default()
         }
     }
@@ -325,7 +326,7 @@ proptest! {
         case.prev = None;
         let without = run(&case);
         let x0 = case.start;
-        let a_c = case.cfg.comfort_accel.min(case.limits.a_max());
+        let a_c = case.cfg.comfort_accel_for(case.limits.a_max());
         let v_des = case.v_des.min(case.limits.v_max());
         for c in [&with_prev, &without] {
             prop_assert!((c.rho - 1.0).abs() < 1e-15);
