@@ -1,4 +1,4 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | bench | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | ci`.
 
 mod bench;
 mod experiments;
@@ -66,6 +66,8 @@ enum Command {
     },
     /// Experiments 1–3 of the paper on a set of scenarios: result files, figures, report.md.
     Experiments(experiments::Args),
+    /// Merge the folders of `experiments --shard` runs into one summary.json and report.md.
+    Report(experiments::ReportArgs),
     /// Criterion benches and the cycle-time sweep into bench.json (docs/PERFORMANCE.md).
     Bench(bench::Args),
     /// Run what CI runs (.ci/run).
@@ -94,6 +96,7 @@ fn main() -> ExitCode {
             out,
         ),
         Command::Experiments(args) => experiments::run(&args),
+        Command::Report(args) => experiments::report(&args),
         Command::Bench(args) => bench::run(&args, &root()),
         Command::Ci => ci(),
     };

@@ -387,7 +387,7 @@ fn cluster(
     let panels = root.split_evenly((rows, cols));
     let rect = (x0, x1, y0, y1);
     for (k, (m, s)) in snaps.iter().enumerate() {
-        let feasible = s.candidates.iter().filter(|c| c.failed.is_empty()).count();
+        let feasible = s.candidates.iter().filter(|c| c.feasible).count();
         let mut chart = ChartBuilder::on(&panels[k])
             .caption(
                 format!(
@@ -480,12 +480,9 @@ fn cluster(
         let infeasible = RGBColor(170, 170, 170).mix(0.7);
         chart
             .draw_series(
-                s.candidates
-                    .iter()
-                    .filter(|q| !q.failed.is_empty())
-                    .map(|q| {
-                        Circle::new((q.s_end_refined, q.d_end_refined), 2, infeasible.filled())
-                    }),
+                s.candidates.iter().filter(|q| !q.feasible).map(|q| {
+                    Circle::new((q.s_end_refined, q.d_end_refined), 2, infeasible.filled())
+                }),
             )?
             .label(if refined {
                 "refined endpoint, infeasible"
@@ -494,18 +491,13 @@ fn cluster(
             })
             .legend(legend_dot(infeasible));
         chart
-            .draw_series(
-                s.candidates
-                    .iter()
-                    .filter(|q| q.failed.is_empty())
-                    .map(|q| {
-                        Circle::new(
-                            (q.s_end_refined, q.d_end_refined),
-                            if refined { 2 } else { 3 },
-                            c.filled(),
-                        )
-                    }),
-            )?
+            .draw_series(s.candidates.iter().filter(|q| q.feasible).map(|q| {
+                Circle::new(
+                    (q.s_end_refined, q.d_end_refined),
+                    if refined { 2 } else { 3 },
+                    c.filled(),
+                )
+            }))?
             .label(if refined {
                 "refined endpoint, feasible"
             } else {
