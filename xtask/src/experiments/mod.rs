@@ -11,7 +11,7 @@
 //! pair of the shard and writes its files; [`write_report`] merges the
 //! summaries of one or more folders ([`summary::merge`]), reads every run
 //! back ([`load_run`]) and turns what was read into `summary.json`, the
-//! [`figures`], the [`report`] and the [`outcome`] table. A whole run is the
+//! [`figures`], the [`report`](mod@report) and the [`outcome`] table. A whole run is the
 //! report stage over its own folder, so one unsharded run and the merge of
 //! its shards give the same content.
 
