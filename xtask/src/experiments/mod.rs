@@ -188,6 +188,8 @@ pub(crate) struct RunData {
 pub(crate) struct Entry {
     /// `S1`, `S2`, …
     pub label: String,
+    /// The file as given.
+    pub file: String,
     /// The loaded scenario.
     pub scenario: Scenario,
     /// The device profile's name.
@@ -208,6 +210,8 @@ struct Job {
     index: usize,
     /// The path as given.
     file: String,
+    /// Its result folder under the output folder.
+    folder: String,
     /// The loaded scenario.
     scenario: Scenario,
 }
@@ -441,8 +445,8 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(no message)".to_string())
 }
 
-/// Loads the shard's files: the ones that load become jobs; the others,
-/// and a file whose scenario name an earlier file has, become failures.
+/// Loads the shard's files: the ones that load become jobs (each with its
+/// result folder, [`summary::folders`]); the others become failures.
 fn load_jobs(files: &[(usize, PathBuf)]) -> (Vec<Job>, Vec<FileEntry>, Vec<Failure>) {
     let mut jobs: Vec<Job> = Vec::new();
     let mut entries = Vec::new();
@@ -463,20 +467,17 @@ fn load_jobs(files: &[(usize, PathBuf)]) -> (Vec<Job>, Vec<FileEntry>, Vec<Failu
         });
         let reason = match loaded {
             Ok(Ok(scenario)) => {
-                if let Some(earlier) = jobs.iter().find(|j| j.scenario.name == scenario.name) {
-                    Some(summary::duplicate_reason(&scenario.name, &earlier.file))
-                } else {
-                    entry.scenario = Some(scenario.name.clone());
-                    entry.format = Some(format_name(scenario.format).to_string());
-                    entry.device = Some(crate::default_device(&scenario).name.clone());
-                    entry.goal_kind = Some(scenario.task.goal.kind.name().to_string());
-                    jobs.push(Job {
-                        index: *index,
-                        file: file.clone(),
-                        scenario,
-                    });
-                    None
-                }
+                entry.scenario = Some(scenario.name.clone());
+                entry.format = Some(format_name(scenario.format).to_string());
+                entry.device = Some(crate::default_device(&scenario).name.clone());
+                entry.goal_kind = Some(scenario.task.goal.kind.name().to_string());
+                jobs.push(Job {
+                    index: *index,
+                    file: file.clone(),
+                    folder: String::new(),
+                    scenario,
+                });
+                None
             }
             Ok(Err(e)) => Some(e),
             Err(p) => Some(format!("the loader panicked: {}", panic_text(p.as_ref()))),
@@ -492,6 +493,10 @@ fn load_jobs(files: &[(usize, PathBuf)]) -> (Vec<Job>, Vec<FileEntry>, Vec<Failu
             });
         }
         entries.push(entry);
+    }
+    let folders = summary::folders(&entries);
+    for j in &mut jobs {
+        j.folder = folders.get(&j.index).cloned().unwrap_or_default();
     }
     (jobs, entries, failures)
 }
@@ -577,7 +582,7 @@ fn run_all(
     let results: Vec<Result<Vec<Failure>>> = pool.install(|| {
         jobs.par_iter()
             .map(|job| {
-                let dir = out.join(&job.scenario.name);
+                let dir = out.join(&job.folder);
                 let mut failures = Vec::new();
                 let mut kept = Vec::new();
                 for &m in methods {
@@ -757,6 +762,7 @@ fn write_report(
         }
         entries.push(Entry {
             label: format!("S{}", entries.len() + 1),
+            file: f.file.clone(),
             device: f.device.clone().unwrap_or_default(),
             scenario,
         });
@@ -767,8 +773,7 @@ fn write_report(
         let dir = merged
             .dirs
             .get(&index)
-            .map_or_else(|| out.to_path_buf(), Clone::clone)
-            .join(&entries[ei].scenario.name);
+            .with_context(|| format!("no result folder for {}", entries[ei].file))?;
         for &m in &methods {
             if summary.failed(index, m.name()) {
                 continue;
@@ -825,6 +830,7 @@ fn write_report(
             .iter()
             .map(|e| report::ScenarioRow {
                 label: e.label.clone(),
+                file: e.file.clone(),
                 name: e.scenario.name.clone(),
                 format: format_name(e.scenario.format).to_string(),
                 device: e.device.clone(),
@@ -1003,10 +1009,12 @@ mod tests {
 
     fn job(index: usize, file: &str) -> Job {
         let path = crate::root().join(file);
+        let scenario = amble::scenario::load(&path).expect("bundled scenario loads");
         Job {
             index,
             file: file.to_string(),
-            scenario: amble::scenario::load(&path).expect("bundled scenario loads"),
+            folder: scenario.name.clone(),
+            scenario,
         }
     }
 

@@ -21,6 +21,8 @@ use super::summary::Failure;
 pub(crate) struct ScenarioRow {
     /// `S1`, `S2`, … (used in the figures).
     pub label: String,
+    /// The file as given.
+    pub file: String,
     /// Scenario name.
     pub name: String,
     /// `CommonRoad` or `walkway`.
@@ -444,15 +446,17 @@ pub(crate) fn build(input: &Input) -> String {
         &[
             "Label".into(),
             "Scenario".into(),
+            "File".into(),
             "Format".into(),
             "Device".into(),
         ],
-        4,
+        5,
     );
     for s in &input.scenarios {
         t.push_str(&table_row(&[
             s.label.clone(),
             s.name.clone(),
+            s.file.replace('|', "\\|"),
             s.format.clone(),
             s.device.clone(),
         ]));
@@ -1146,6 +1150,7 @@ mod tests {
                 .enumerate()
                 .map(|(i, s)| ScenarioRow {
                     label: format!("S{}", i + 1),
+                    file: format!("{s}.toml"),
                     name: (*s).to_string(),
                     format: "walkway".into(),
                     device: "walker".into(),

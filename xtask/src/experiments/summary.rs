@@ -36,7 +36,7 @@ pub(crate) struct FileEntry {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub(crate) enum Stage {
-    /// The file could not be loaded (or its name clashes with an earlier file's).
+    /// The file could not be loaded.
     Load,
     /// The closed-loop run ended in an error (planner, simulation, panic).
     Run,
@@ -150,13 +150,31 @@ impl Summary {
     }
 }
 
-/// The reason given for a file whose scenario name an earlier file already
-/// has (their results would share a folder). The same text whether the two
-/// met in one run or only in the merge of two shards.
-pub(crate) fn duplicate_reason(name: &str, earlier: &str) -> String {
-    format!(
-        "scenario name `{name}` is also the name of {earlier}, listed earlier; their results would share a folder"
-    )
+/// The result folder of each loaded file of one source, by list position:
+/// its scenario name, or, where an earlier file of the same source has that
+/// name (files made from one template often share it), `NAME~STEM` with the
+/// file's stem, then `NAME~POSITION`. A function of the source's own files,
+/// so the runs and the report stage agree on it without writing it down.
+pub(crate) fn folders(files: &[FileEntry]) -> BTreeMap<usize, String> {
+    let mut taken: BTreeSet<String> = BTreeSet::new();
+    let mut out = BTreeMap::new();
+    for f in files {
+        let Some(name) = &f.scenario else { continue };
+        let stem = Path::new(&f.file)
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        let folder = [
+            name.clone(),
+            format!("{name}~{stem}"),
+            format!("{name}~{}", f.index),
+        ]
+        .into_iter()
+        .find(|c| !taken.contains(c))
+        .unwrap_or_else(|| format!("{name}~{}~{}", f.index, taken.len()));
+        taken.insert(folder.clone());
+        out.insert(f.index, folder);
+    }
+    out
 }
 
 /// One source of a merge: a folder and its summary.
@@ -172,7 +190,8 @@ pub(crate) struct Source {
 pub(crate) struct Merged {
     /// Files, failures and settings of every source.
     pub summary: Summary,
-    /// File position → result folder (of its source).
+    /// File position → the folder of its runs (`SOURCE/FOLDER`, holding
+    /// one folder per method).
     pub dirs: BTreeMap<usize, PathBuf>,
 }
 
@@ -268,35 +287,18 @@ pub(crate) fn merge(sources: &[Source]) -> Result<Merged> {
         );
     }
 
-    let mut failures: Vec<Failure> = sources
+    let failures: Vec<Failure> = sources
         .iter()
         .flat_map(|s| s.summary.failures.iter().cloned())
         .collect();
-    // a name met in two shards: the later file fails, as in one run
-    let mut seen: BTreeMap<String, String> = BTreeMap::new();
+    let folder_of: Vec<BTreeMap<usize, String>> =
+        sources.iter().map(|s| folders(&s.summary.files)).collect();
     let mut entries = Vec::new();
     let mut dirs = BTreeMap::new();
-    for (index, (mut e, k)) in files {
-        if let Some(name) = e.scenario.clone() {
-            if let Some(earlier) = seen.get(&name) {
-                failures.retain(|x| x.index != index);
-                failures.push(Failure {
-                    index,
-                    file: e.file.clone(),
-                    scenario: None,
-                    method: None,
-                    stage: Stage::Load,
-                    reason: duplicate_reason(&name, earlier),
-                });
-                e.scenario = None;
-                e.format = None;
-                e.device = None;
-                e.goal_kind = None;
-            } else {
-                seen.insert(name, e.file.clone());
-            }
+    for (index, (e, k)) in files {
+        if let Some(folder) = folder_of[k].get(&index) {
+            dirs.insert(index, sources[k].dir.join(folder));
         }
-        dirs.insert(index, sources[k].dir.clone());
         entries.push(e);
     }
     let mut summary = Summary {
@@ -391,8 +393,12 @@ mod tests {
         assert_eq!(idx, [0, 1, 2, 3]);
         let fail: Vec<usize> = m.summary.failures.iter().map(|f| f.index).collect();
         assert_eq!(fail, [1, 2]);
-        assert_eq!(m.dirs[&0], PathBuf::from("/s1"));
-        assert_eq!(m.dirs[&3], PathBuf::from("/s2"));
+        assert_eq!(m.dirs[&0], PathBuf::from("/s1/a"));
+        assert_eq!(m.dirs[&3], PathBuf::from("/s2/c"));
+        assert!(
+            !m.dirs.contains_key(&2),
+            "a file that did not load has no runs"
+        );
         assert!(m.summary.failed(1, "proposed"));
         assert!(!m.summary.failed(1, "baseline"));
         assert!(m.summary.failed(2, "baseline"));
@@ -430,17 +436,27 @@ mod tests {
     }
 
     #[test]
-    fn a_name_met_in_two_shards_fails_the_later_file() {
+    fn files_sharing_a_scenario_name_get_folders_of_their_own() {
+        let mut files = vec![
+            entry(0, Some("same")),
+            entry(1, Some("other")),
+            entry(2, Some("same")),
+            entry(3, None),
+            entry(4, Some("same")),
+        ];
+        files[4].file = "elsewhere/f2.xml".into();
+        let f = folders(&files);
+        let got: Vec<(usize, &str)> = f.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        assert_eq!(
+            got,
+            [(0, "same"), (1, "other"), (2, "same~f2"), (4, "same~4")]
+        );
+        // in two shards, each keeps the plain name in its own folder
         let a = summary(Some("1/2"), 2, vec![entry(0, Some("same"))]);
         let b = summary(Some("2/2"), 2, vec![entry(1, Some("same"))]);
         let m = merge(&[source("/a", a), source("/b", b)]).unwrap();
-        assert_eq!(m.summary.failures.len(), 1);
-        let f = &m.summary.failures[0];
-        assert_eq!(
-            (f.index, f.stage, f.method.as_deref()),
-            (1, Stage::Load, None)
-        );
-        assert_eq!(f.reason, duplicate_reason("same", "f0.xml"));
-        assert_eq!(m.summary.files[1].scenario, None);
+        assert!(m.summary.failures.is_empty());
+        assert_eq!(m.dirs[&0], PathBuf::from("/a/same"));
+        assert_eq!(m.dirs[&1], PathBuf::from("/b/same"));
     }
 }

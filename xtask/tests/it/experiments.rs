@@ -15,10 +15,12 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-/// Two bundled walkways, one CommonRoad T-junction and one file that does
-/// not load (NaN coordinate), in list order.
-fn files() -> Vec<PathBuf> {
-    [
+/// Two bundled walkways, one CommonRoad T-junction, one file that does not
+/// load (NaN coordinate) and `copy`, a file holding the first walkway under
+/// another file name (the same scenario name: shard 1/2 holds the first,
+/// 2/2 the copy), in list order.
+fn files(copy: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = [
         "scenarios/walkway/campus_walkway.toml",
         "scenarios/commonroad/ZAM_Tjunction-1_100_T-1.xml",
         "tests/malformed/scenarios/nan_coordinate.xml",
@@ -26,7 +28,9 @@ fn files() -> Vec<PathBuf> {
     ]
     .iter()
     .map(|f| root().join(f))
-    .collect()
+    .collect();
+    v.insert(3, copy.to_path_buf());
+    v
 }
 
 fn xtask(args: &[&str], paths: &[&Path]) -> Output {
@@ -39,10 +43,10 @@ fn xtask(args: &[&str], paths: &[&Path]) -> Output {
 }
 
 /// `experiments` on `files()` with a step cap, into `out`, with extra arguments.
-fn experiments(out: &Path, extra: &[&str]) -> Output {
+fn experiments(out: &Path, copy: &Path, extra: &[&str]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_xtask"));
     cmd.arg("experiments").arg("--scenarios");
-    cmd.args(files());
+    cmd.args(files(copy));
     cmd.args(["--max-steps", "12", "--out"])
         .arg(out)
         .args(extra);
@@ -121,9 +125,12 @@ fn indices(dir: &Path) -> Vec<u64> {
 fn two_shards_merged_equal_one_unsharded_run() {
     let tmp = std::env::temp_dir().join(format!("amble-xtask-shards-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).expect("temp folder");
+    let copy = tmp.join("campus_copy.toml");
+    std::fs::copy(root().join("scenarios/walkway/campus_walkway.toml"), &copy).expect("copy");
     let whole = tmp.join("whole");
     let table = tmp.join("whole_table.md");
-    let o = experiments(&whole, &["--table", table.to_str().expect("utf-8")]);
+    let o = experiments(&whole, &copy, &["--table", table.to_str().expect("utf-8")]);
     // the file that does not load is a failure, not the end of the batch
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("1 failure"), "{stderr}");
@@ -138,7 +145,13 @@ fn two_shards_merged_equal_one_unsharded_run() {
             .is_some_and(|r| r.contains("NaN")),
         "{failures:?}"
     );
-    assert_eq!(s["runs"].as_array().map(Vec::len), Some(6));
+    assert_eq!(s["runs"].as_array().map(Vec::len), Some(8));
+    // the copy's runs have a folder of their own
+    assert!(
+        whole
+            .join("campus_walkway~campus_copy/proposed/metrics.json")
+            .is_file()
+    );
     let md = read(&whole.join("report.md"));
     assert!(md.contains("## Failures"), "no failures section");
     assert!(
@@ -149,9 +162,9 @@ fn two_shards_merged_equal_one_unsharded_run() {
 
     let s1 = tmp.join("s1");
     let s2 = tmp.join("s2");
-    experiments(&s1, &["--shard", "1/2"]);
-    experiments(&s2, &["--shard", "2/2"]);
-    assert_eq!(indices(&s1), [0, 2]);
+    experiments(&s1, &copy, &["--shard", "1/2"]);
+    experiments(&s2, &copy, &["--shard", "2/2"]);
+    assert_eq!(indices(&s1), [0, 2, 4]);
     assert_eq!(indices(&s2), [1, 3]);
     assert!(read(&s1.join("report.md")).contains("covers shard 1/2"));
 
@@ -196,7 +209,7 @@ fn two_shards_merged_equal_one_unsharded_run() {
         .iter()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| File"))
         .collect();
-    assert_eq!(rows.len(), 8, "{rows:?}");
+    assert_eq!(rows.len(), 10, "{rows:?}");
     assert!(
         rows.iter()
             .any(|r| r.starts_with("| nan_coordinate.xml | — | proposed | load failure | line ")),
