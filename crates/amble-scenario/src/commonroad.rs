@@ -37,6 +37,8 @@ const IGNORED_STATE_FIELDS: &[&str] = &[
 #[derive(Debug, Clone)]
 pub(crate) struct Problem {
     pub id: i64,
+    /// Line of its `<initialState>`.
+    pub initial_line: u32,
     pub initial: CartesianState,
     pub t0: f64,
     pub goals: Vec<GoalSpec>,
@@ -52,6 +54,19 @@ pub(crate) struct GoalSpec {
     pub orientation: Option<Interval>,
 }
 
+/// One obstacle element of the file: the parts it becomes in the world
+/// (one, or with an `occupancySet` one more per occupancy) and its initial
+/// state, for recognising the recorded ego.
+#[derive(Debug, Clone)]
+pub(crate) struct FileObstacle {
+    pub id: i64,
+    /// Time (s) and pose of its initial state (the first trajectory state
+    /// when it has no `<initialState>`), if it has one.
+    pub initial: Option<(f64, Pose)>,
+    /// What it adds to the world; every part carries the file's id.
+    pub parts: Vec<Obstacle>,
+}
+
 /// The content of a CommonRoad file.
 #[derive(Debug, Clone)]
 pub(crate) struct Parsed {
@@ -59,9 +74,17 @@ pub(crate) struct Parsed {
     pub name: String,
     pub dt: f64,
     pub lanelets: Vec<Lanelet>,
-    pub obstacles: Vec<Obstacle>,
+    pub obstacles: Vec<FileObstacle>,
     pub problems: Vec<Problem>,
 }
+
+/// A trajectory state repeating the initial state's time agrees with it
+/// when positions differ by at most this, m ...
+const REPEAT_POS_TOL: f64 = 0.01;
+/// ... headings by at most this, rad ...
+const REPEAT_THETA_TOL: f64 = 0.01;
+/// ... and speeds (where both give one) by at most this, m/s.
+const REPEAT_V_TOL: f64 = 0.01;
 
 /// Who owns a value, for messages: element name and id.
 #[derive(Debug, Clone, Copy)]
@@ -103,6 +126,9 @@ struct Reader<'a, 'i> {
     file: &'a str,
     doc: &'a roxmltree::Document<'i>,
     dt: f64,
+    /// Seconds per unit of a `<time>` value: `dt` (values are time steps),
+    /// or 1 for the 2018a layout, whose time values are seconds.
+    time_unit: f64,
     refs: Vec<Ref>,
 }
 
@@ -143,6 +169,7 @@ pub(crate) fn parse(xml: &str, file: &str) -> Result<Parsed> {
         file,
         doc: &doc,
         dt: 0.1,
+        time_unit: 0.1,
         refs: Vec::new(),
     };
     r.document()
@@ -373,7 +400,8 @@ impl<'a, 'i> Reader<'a, 'i> {
             element: "commonRoad",
             id: None,
         };
-        let format = match root.attribute("commonRoadVersion").map(str::trim) {
+        let version = root.attribute("commonRoadVersion").map(str::trim);
+        let format = match version {
             Some("2020a") => Format::CommonRoad2020a,
             Some("2018a" | "2018b") => Format::CommonRoad2018,
             Some(v) => {
@@ -407,6 +435,8 @@ impl<'a, 'i> Reader<'a, 'i> {
             return Err(self.invalid(root, o, "@timeStepSize", dt, "must lie in (0, 10] s"));
         }
         self.dt = dt;
+        // 2018a wrote times in seconds (0.1, 0.2, ...); 2018b and 2020a in steps
+        self.time_unit = if version == Some("2018a") { 1.0 } else { dt };
         let name = root
             .attribute("benchmarkID")
             .map(str::trim)
@@ -808,7 +838,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         ))
     }
 
-    fn obstacle(&self, n: Node<'a, 'i>, role: Option<Role>) -> Result<Obstacle> {
+    fn obstacle(&self, n: Node<'a, 'i>, role: Option<Role>) -> Result<FileObstacle> {
         let element = tag(n);
         let id = self.int_attr(n, "id", Owner { element, id: None })?;
         let o = Owner {
@@ -817,6 +847,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         };
         let mut role = role;
         let (mut label, mut shapes, mut initial, mut trajectory) = (None, None, None, Vec::new());
+        let mut occupancies = Vec::new();
         for c in elements(n) {
             match tag(c) {
                 "role" if element == "obstacle" => {
@@ -847,8 +878,9 @@ impl<'a, 'i> Reader<'a, 'i> {
                         trajectory.push((st, self.state(st, o)?));
                     }
                 }
+                "occupancySet" => occupancies.push(c),
                 "signalSeries" | "initialSignalState" => {}
-                "occupancySet" | "probabilityDistribution" => {
+                "probabilityDistribution" => {
                     return Err(self.unsupported(c, o));
                 }
                 _ => return Err(self.unknown(c, o)),
@@ -857,8 +889,37 @@ impl<'a, 'i> Reader<'a, 'i> {
         let role = role.ok_or_else(|| self.missing(n, o, "role"))?;
         let label = label.ok_or_else(|| self.missing(n, o, "type"))?;
         let shapes = shapes.ok_or_else(|| self.missing(n, o, "shape"))?;
-        let (kind, motion) = match role {
-            Role::Environment => (ObstacleKind::Static, Motion::Static(Pose::default())),
+        if role != Role::Dynamic
+            && let Some(&c) = occupancies.first()
+        {
+            // a set-based prediction of something that does not move
+            return Err(self.unsupported(c, o));
+        }
+        let mut occupancy = Vec::new();
+        for c in occupancies {
+            occupancy.extend(self.occupancy_set(c, o)?);
+        }
+        let kind = if label == "pedestrian" {
+            ObstacleKind::Pedestrian
+        } else {
+            ObstacleKind::Dynamic
+        };
+        let mut first_pose = None;
+        let motion = match role {
+            Role::Environment => {
+                let motion = Motion::Static(Pose::default());
+                return Ok(FileObstacle {
+                    id,
+                    initial: None,
+                    parts: vec![Obstacle {
+                        id,
+                        kind: ObstacleKind::Static,
+                        label,
+                        shapes,
+                        motion,
+                    }],
+                });
+            }
             Role::Static => {
                 let (sn, s) = initial.ok_or_else(|| self.missing(n, o, "initialState"))?;
                 let p = s.position.ok_or_else(|| self.missing(sn, o, "position"))?;
@@ -867,19 +928,39 @@ impl<'a, 'i> Reader<'a, 'i> {
                     y: p[1],
                     theta: s.orientation.unwrap_or(0.0),
                 };
-                (ObstacleKind::Static, Motion::Static(pose))
+                if let Some(time) = s.time {
+                    first_pose = Some((time * self.time_unit, pose));
+                }
+                return Ok(FileObstacle {
+                    id,
+                    initial: first_pose,
+                    parts: vec![Obstacle {
+                        id,
+                        kind: ObstacleKind::Static,
+                        label,
+                        shapes,
+                        motion: Motion::Static(pose),
+                    }],
+                });
             }
             Role::Dynamic => {
                 if initial.is_none() && (element != "obstacle" || trajectory.is_empty()) {
                     return Err(self.missing(n, o, "initialState"));
                 }
                 let mut samples: Vec<TimedPose> = Vec::with_capacity(trajectory.len() + 1);
-                let mut prev: Option<f64> = None;
-                for (sn, s) in initial.iter().chain(trajectory.iter()) {
+                let mut prev: Option<(f64, Pose, &StateRaw)> = None;
+                for (k, (sn, s)) in initial.iter().chain(trajectory.iter()).enumerate() {
                     let (pose, time) = self.req_state_pose(*sn, s, o)?;
-                    if let Some(p) = prev
+                    if let Some((p, p_pose, p_state)) = prev
                         && time <= p
                     {
+                        // a first trajectory state at the initial state's
+                        // time: the same state written twice (accepted), or
+                        // two states at one instant (refused)
+                        if k == 1 && initial.is_some() && (time - p).abs() < 1e-12 {
+                            self.check_repeat(s, &pose, p_state, &p_pose, o, time)?;
+                            continue;
+                        }
                         return Err(Error::TimeNotIncreasing {
                             file: self.file.to_owned(),
                             line: s.line,
@@ -889,28 +970,121 @@ impl<'a, 'i> Reader<'a, 'i> {
                             previous: p,
                         });
                     }
-                    prev = Some(time);
+                    prev = Some((time, pose, s));
                     samples.push(TimedPose {
-                        t: time * self.dt,
+                        t: time * self.time_unit,
                         pose,
                         v: s.velocity.unwrap_or(0.0),
                     });
                 }
-                let kind = if label == "pedestrian" {
-                    ObstacleKind::Pedestrian
-                } else {
-                    ObstacleKind::Dynamic
-                };
-                (kind, Motion::Trajectory(samples))
+                first_pose = samples.first().map(|f| (f.t, f.pose));
+                Motion::Trajectory(samples)
             }
         };
-        Ok(Obstacle {
+        let mut parts = Vec::with_capacity(occupancy.len() + 1);
+        let Motion::Trajectory(mut samples) = motion else {
+            unreachable!("static and environment obstacles returned above")
+        };
+        let half = 0.5 * self.dt;
+        if !occupancy.is_empty() && samples.len() == 1 {
+            // only the initial state beside the set-based prediction: its
+            // shape holds until the first occupancy takes over
+            let mut end = samples[0];
+            end.t += half;
+            samples.push(end);
+        }
+        parts.push(Obstacle {
             id,
             kind,
-            label,
+            label: label.clone(),
             shapes,
-            motion,
+            motion: Motion::Trajectory(samples),
+        });
+        parts.extend(occupancy_parts(id, kind, &label, &occupancy, half));
+        Ok(FileObstacle {
+            id,
+            initial: first_pose,
+            parts,
         })
+    }
+
+    /// A trajectory state at the initial state's time must repeat it.
+    fn check_repeat(
+        &self,
+        s: &StateRaw,
+        pose: &Pose,
+        init: &StateRaw,
+        init_pose: &Pose,
+        o: Owner,
+        time: f64,
+    ) -> Result<()> {
+        let dist = (pose.x - init_pose.x).hypot(pose.y - init_pose.y);
+        let dtheta = amble_path::wrap_angle(pose.theta - init_pose.theta).abs();
+        let conflict = if dist > REPEAT_POS_TOL {
+            Some((
+                "position",
+                format!("({}, {})", pose.x, pose.y),
+                format!("({}, {})", init_pose.x, init_pose.y),
+            ))
+        } else if dtheta > REPEAT_THETA_TOL {
+            Some((
+                "orientation",
+                pose.theta.to_string(),
+                init_pose.theta.to_string(),
+            ))
+        } else {
+            match (s.velocity, init.velocity) {
+                (Some(v), Some(w)) if (v - w).abs() > REPEAT_V_TOL => {
+                    Some(("velocity", v.to_string(), w.to_string()))
+                }
+                _ => None,
+            }
+        };
+        match conflict {
+            None => Ok(()),
+            Some((field, value, initial)) => Err(Error::ContradictingRepeat {
+                file: self.file.to_owned(),
+                line: s.line,
+                element: o.element.to_owned(),
+                id: o.id,
+                time,
+                initial_line: init.line,
+                field: field.to_owned(),
+                value,
+                initial,
+            }),
+        }
+    }
+
+    /// The occupancies of an `<occupancySet>`: shapes in the world frame and
+    /// their time span in seconds (an exact time `k` covers
+    /// `[k·dt − dt/2, k·dt + dt/2]`, so that every instant lies in the span
+    /// of the nearest time step's set).
+    fn occupancy_set(&self, n: Node<'a, 'i>, o: Owner) -> Result<Vec<Occupancy>> {
+        let mut out = Vec::new();
+        for c in elements(n) {
+            if tag(c) != "occupancy" {
+                return Err(self.unknown(c, o));
+            }
+            let (mut shapes, mut time) = (None, None);
+            for e in elements(c) {
+                match tag(e) {
+                    "shape" => shapes = Some(self.shape_list(e, o)?),
+                    "time" => time = Some(self.interval(e, o)?),
+                    _ => return Err(self.unknown(e, o)),
+                }
+            }
+            let shapes = shapes.ok_or_else(|| self.missing(c, o, "shape"))?;
+            let time = time.ok_or_else(|| self.missing(c, o, "time"))?;
+            let (start, end) = (time.start * self.time_unit, time.end * self.time_unit);
+            let (start, end) = if end - start < 1e-9 {
+                (start - 0.5 * self.dt, end + 0.5 * self.dt)
+            } else {
+                (start, end)
+            };
+            out.push(Occupancy { shapes, start, end });
+        }
+        Ok(out)
     }
 
     fn planning_problem(&mut self, n: Node<'a, 'i>) -> Result<Problem> {
@@ -941,6 +1115,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         };
         Ok(Problem {
             id,
+            initial_line: s.line,
             initial: CartesianState {
                 x: pose.x,
                 y: pose.y,
@@ -949,7 +1124,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                 v,
                 a: s.acceleration.unwrap_or(0.0),
             },
-            t0: time * self.dt,
+            t0: time * self.time_unit,
             goals,
         })
     }
@@ -1012,12 +1187,112 @@ impl<'a, 'i> Reader<'a, 'i> {
             shapes,
             lanelets,
             time: Interval {
-                start: time.start * self.dt,
-                end: time.end * self.dt,
+                start: time.start * self.time_unit,
+                end: time.end * self.time_unit,
             },
             velocity,
             orientation,
         })
+    }
+}
+
+/// One occupancy of a set-based prediction: world-frame shapes and the
+/// span (s) over which they are occupied.
+#[derive(Debug, Clone)]
+struct Occupancy {
+    shapes: Vec<Shape>,
+    start: f64,
+    end: f64,
+}
+
+/// One world part per occupancy, present only within its span: the body
+/// pose sits at the shapes' centre, heading along the motion of the
+/// centres from the previous to the next occupancy, with the speed of that
+/// motion (0 and heading 0 where the centres do not move), and the shapes
+/// are re-expressed in that body frame, so the placed shapes are exactly
+/// the file's polygons.
+fn occupancy_parts(
+    id: i64,
+    kind: ObstacleKind,
+    label: &str,
+    occ: &[Occupancy],
+    half_step: f64,
+) -> Vec<Obstacle> {
+    let centre = |o: &Occupancy| {
+        let (mut x, mut y) = (0.0, 0.0);
+        for sh in &o.shapes {
+            let c = shape_centre(sh);
+            x += c[0];
+            y += c[1];
+        }
+        let n = o.shapes.len().max(1) as f64;
+        [x / n, y / n]
+    };
+    let centres: Vec<[f64; 2]> = occ.iter().map(centre).collect();
+    let mid = |o: &Occupancy| 0.5 * (o.start + o.end);
+    (0..occ.len())
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(occ.len() - 1));
+            let (da, dt) = (
+                [centres[b][0] - centres[a][0], centres[b][1] - centres[a][1]],
+                mid(&occ[b]) - mid(&occ[a]),
+            );
+            let dist = da[0].hypot(da[1]);
+            let (theta, v) = if dt > 1e-9 && dist > 1e-6 {
+                (da[1].atan2(da[0]), dist / dt)
+            } else {
+                (0.0, 0.0)
+            };
+            let pose = Pose {
+                x: centres[k][0],
+                y: centres[k][1],
+                theta,
+            };
+            let shapes = occ[k].shapes.iter().map(|s| to_body(s, &pose)).collect();
+            let (start, mut end) = (occ[k].start, occ[k].end);
+            if end - start < 1e-9 {
+                end = start + half_step;
+            }
+            Obstacle {
+                id,
+                kind,
+                label: label.to_owned(),
+                shapes,
+                motion: Motion::Trajectory(vec![
+                    TimedPose { t: start, pose, v },
+                    TimedPose { t: end, pose, v },
+                ]),
+            }
+        })
+        .collect()
+}
+
+/// A world-frame shape expressed in the frame of `pose`.
+fn to_body(s: &Shape, pose: &Pose) -> Shape {
+    let (sn, cs) = pose.theta.sin_cos();
+    let local = |p: [f64; 2]| {
+        let (dx, dy) = (p[0] - pose.x, p[1] - pose.y);
+        [cs * dx + sn * dy, -sn * dx + cs * dy]
+    };
+    match s {
+        Shape::Polygon { points } => Shape::Polygon {
+            points: points.iter().map(|&p| local(p)).collect(),
+        },
+        Shape::Circle { radius, center } => Shape::Circle {
+            radius: *radius,
+            center: local(*center),
+        },
+        Shape::Rectangle {
+            length,
+            width,
+            center,
+            orientation,
+        } => Shape::Rectangle {
+            length: *length,
+            width: *width,
+            center: local(*center),
+            orientation: orientation - pose.theta,
+        },
     }
 }
 

@@ -274,6 +274,55 @@ pub enum Error {
         /// Time step of the state before it.
         previous: f64,
     },
+    /// A trajectory's first state has the initial state's time but
+    /// describes another state.
+    #[error(
+        "{file}:{line}: {}: the trajectory state at time {time} repeats the time of the initialState (line {initial_line}) but its {field} {value} contradicts the initialState's {initial}",
+        who(element, *id)
+    )]
+    ContradictingRepeat {
+        /// Source name.
+        file: String,
+        /// Line of the trajectory state.
+        line: u32,
+        /// The obstacle.
+        element: String,
+        /// Its id.
+        id: Option<i64>,
+        /// The shared time value, as written.
+        time: f64,
+        /// Line of the initial state.
+        initial_line: u32,
+        /// The value that differs (`position`, `orientation`, `velocity`).
+        field: String,
+        /// The trajectory state's value.
+        value: String,
+        /// The initial state's value.
+        initial: String,
+    },
+    /// The planning problem's initial position lies off the road: farther
+    /// than half a lane width from every lanelet.
+    #[error(
+        "{file}:{line}: planningProblem {problem}: the initial position ({x}, {y}) is {distance:.2} m from the nearest lanelet ({lanelet}), more than half its width ({half_width:.2} m); the start must lie on the road"
+    )]
+    StartOffRoad {
+        /// Source name.
+        file: String,
+        /// Line of the initial state.
+        line: u32,
+        /// The planning problem's id.
+        problem: i64,
+        /// Initial x, m.
+        x: f64,
+        /// Initial y, m.
+        y: f64,
+        /// Distance to the nearest lanelet's outline, m.
+        distance: f64,
+        /// Id of the nearest lanelet.
+        lanelet: i64,
+        /// Half its width there, m.
+        half_width: f64,
+    },
     /// A reference to a lanelet or traffic sign that does not exist.
     #[error("{file}:{line}: {}: <{child}> refers to unknown {target} {reference}", who(element, *id))]
     UnknownReference {

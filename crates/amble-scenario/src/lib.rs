@@ -7,8 +7,13 @@
 //! change to an adjacent same-direction lanelet only if no successor route
 //! exists), joins the route's centre lines, extends them past the goal and
 //! smooths them into the reference path, and builds the corridor from the
-//! route lanelets' bounds. A walkway file gives the centre line and widths
-//! directly.
+//! route lanelets' bounds and those of their same-direction neighbours. A
+//! goal with no position (only a time window: "drive safely until t") is a
+//! [`GoalKind::Survival`] goal, routed by lane following from the start
+//! lanelet. An obstacle recorded at the planning problem's initial state
+//! (the ego itself, in files made for criticality metrics) is left out of
+//! the world and listed in [`Scenario::excluded_obstacles`]. A walkway file
+//! gives the centre line and widths directly.
 //!
 //! ```
 //! let toml = r#"
@@ -42,10 +47,10 @@ mod walkway;
 use std::path::{Path, PathBuf};
 
 use amble_path::PathOptions;
-use amble_world::{GoalRegion, Shape, SurfaceProfile, Task, World};
+use amble_world::{GoalKind, GoalRegion, Obstacle, Shape, SurfaceProfile, Task, World};
 
 pub use error::{Error, Result};
-pub use summary::{GoalSummary, Summary};
+pub use summary::{ExcludedSummary, GoalSummary, Summary};
 
 /// Added to the end of a CommonRoad goal's time window to give the run
 /// time limit, s.
@@ -140,13 +145,20 @@ pub struct LoadOptions {
     pub path: PathOptions,
     /// Spacing of corridor samples along s, m.
     pub corridor_step: f64,
-    /// Widen the corridor over adjacent same-direction lanelets (the
-    /// neighbouring lanes) instead of keeping to the route's own bounds.
+    /// Widen the corridor over the same-direction neighbours of the route's
+    /// lanelets (where their bounds touch the route's), so a lane change or
+    /// an evasion can be sampled into them; `false` keeps to the route's
+    /// own bounds (and those of a lane change it makes).
     pub corridor_adjacent: bool,
     /// Straight extension of the path past the end of the goal lanelet, m.
     pub goal_extension: f64,
     /// Cost of a lane change in the route search, m of driving.
     pub lane_change_penalty: f64,
+    /// Pace assumed for a goal with only a time window, m/s: its
+    /// lane-following route is made at least `(window end − t0) ·
+    /// max(survival_pace, initial speed, start lanelet's speed limit)`
+    /// long where the map allows (the default is the bundled car's pace).
+    pub survival_pace: f64,
 }
 
 impl Default for LoadOptions {
@@ -158,12 +170,53 @@ impl Default for LoadOptions {
                 ..PathOptions::default()
             },
             corridor_step: 0.5,
-            corridor_adjacent: false,
+            corridor_adjacent: true,
             goal_extension: 20.0,
             lane_change_penalty: 50.0,
+            survival_pace: 10.0,
         }
     }
 }
+
+/// Why an obstacle of the file was left out of the world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum ExclusionReason {
+    /// Its initial state coincides with the planning problem's (same time
+    /// step, position within [`EGO_POSITION_TOL`], heading within
+    /// [`EGO_HEADING_TOL`]): it is the ego vehicle, recorded among the
+    /// obstacles.
+    RecordedEgo,
+}
+
+impl ExclusionReason {
+    /// Words for messages and `metrics.json` (`"recorded ego"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RecordedEgo => "recorded ego",
+        }
+    }
+}
+
+/// An obstacle of the file that is not part of the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExcludedObstacle {
+    /// Its id in the file.
+    pub id: i64,
+    /// Why it was left out.
+    pub reason: ExclusionReason,
+    /// What it would have added to the world.
+    pub parts: Vec<Obstacle>,
+}
+
+/// An obstacle starting within this distance of the planning problem's
+/// initial position (and at its time step and heading) is the recorded
+/// ego, m.
+pub const EGO_POSITION_TOL: f64 = 0.5;
+/// ... and within this heading difference, rad.
+pub const EGO_HEADING_TOL: f64 = 0.2;
 
 /// A loaded scenario: the map as read, the route, and the world and task a
 /// planner works on.
@@ -195,6 +248,9 @@ pub struct Scenario {
     pub world: World,
     /// The task.
     pub task: Task,
+    /// Obstacles of the file left out of `world` (the recorded ego), in
+    /// file order.
+    pub excluded_obstacles: Vec<ExcludedObstacle>,
 }
 
 impl Scenario {
@@ -287,16 +343,55 @@ pub fn from_commonroad_str_with(
         .enumerate()
         .map(|(i, l)| (l.id, i))
         .collect();
-    let goal_lanelets = goal_lanelet_indices(&parsed.lanelets, &index, goal);
     let start = [problem.initial.x, problem.initial.y];
-    let geo = route::build(
-        file,
-        &parsed.lanelets,
-        start,
-        problem.initial.theta,
-        &goal_lanelets,
-        opts,
-    )?;
+    if let Some((i, distance, half_width)) = route::nearest_lanelet(&parsed.lanelets, start)
+        && distance > half_width
+    {
+        return Err(Error::StartOffRoad {
+            file: file.to_owned(),
+            line: problem.initial_line,
+            problem: problem.id,
+            x: start[0],
+            y: start[1],
+            distance,
+            lanelet: parsed.lanelets[i].id,
+            half_width,
+        });
+    }
+    let survival = goal.shapes.is_empty() && goal.lanelets.is_empty();
+    let goal_lanelets = if survival {
+        Vec::new()
+    } else {
+        goal_lanelet_indices(&parsed.lanelets, &index, goal)
+    };
+    let geo = if survival {
+        let start_limit = route::lanelets_at(&parsed.lanelets, start)
+            .iter()
+            .filter_map(|&i| parsed.lanelets[i].speed_limit)
+            .fold(0.0, f64::max);
+        let pace = opts
+            .survival_pace
+            .max(problem.initial.v.abs())
+            .max(start_limit);
+        let window = (goal.time.end - problem.t0).max(0.0);
+        route::build_following(
+            file,
+            &parsed.lanelets,
+            start,
+            problem.initial.theta,
+            window * pace,
+            opts,
+        )?
+    } else {
+        route::build(
+            file,
+            &parsed.lanelets,
+            start,
+            problem.initial.theta,
+            &goal_lanelets,
+            opts,
+        )?
+    };
     let route_set: std::collections::HashSet<i64> = geo.route.iter().copied().collect();
     let speed_limit = parsed
         .lanelets
@@ -324,11 +419,30 @@ pub fn from_commonroad_str_with(
         .iter()
         .map(|&i| parsed.lanelets[i].id)
         .collect();
+    let (mut obstacles, mut excluded_obstacles) = (Vec::new(), Vec::new());
+    let half_step = 0.5 * parsed.dt;
+    for ob in parsed.obstacles {
+        let ego = ob.initial.is_some_and(|(t, pose)| {
+            (t - problem.t0).abs() < half_step
+                && (pose.x - start[0]).hypot(pose.y - start[1]) <= EGO_POSITION_TOL
+                && amble_path::wrap_angle(pose.theta - problem.initial.theta).abs()
+                    <= EGO_HEADING_TOL
+        });
+        if ego {
+            excluded_obstacles.push(ExcludedObstacle {
+                id: ob.id,
+                reason: ExclusionReason::RecordedEgo,
+                parts: ob.parts,
+            });
+        } else {
+            obstacles.extend(ob.parts);
+        }
+    }
     let world = World {
         name: name.clone(),
         reference: geo.reference,
         corridor: geo.corridor,
-        obstacles: parsed.obstacles,
+        obstacles,
         surface: SurfaceProfile::default(),
         speed_limit,
         dt: parsed.dt,
@@ -345,6 +459,7 @@ pub fn from_commonroad_str_with(
         goals,
         world,
         task,
+        excluded_obstacles,
     })
 }
 
@@ -379,6 +494,18 @@ fn goal_region(
     geo: &route::RouteGeometry,
     g: &commonroad::GoalSpec,
 ) -> GoalRegion {
+    if g.shapes.is_empty() && g.lanelets.is_empty() {
+        // only a time window: drive safely to its end, as far as the
+        // lane-following route goes
+        return GoalRegion {
+            kind: GoalKind::Survival,
+            shapes: Vec::new(),
+            time: Some(g.time),
+            velocity: g.velocity,
+            orientation: g.orientation,
+            s_goal: geo.route_end_s,
+        };
+    }
     let mut centres: Vec<[f64; 2]> = g.shapes.iter().map(commonroad::shape_centre).collect();
     let mut shapes = g.shapes.clone();
     for id in &g.lanelets {
@@ -398,7 +525,7 @@ fn goal_region(
         .min_by(|a, b| a.d.abs().total_cmp(&b.d.abs()))
         .map_or(path.length(), |p| p.s.clamp(0.0, path.length()));
     GoalRegion {
-        kind: amble_world::GoalKind::Region,
+        kind: GoalKind::Region,
         shapes,
         time: Some(g.time),
         velocity: g.velocity,
@@ -430,5 +557,6 @@ pub fn from_walkway_str(toml: &str, source_name: &str) -> Result<Scenario> {
         goals: vec![w.task.goal.clone()],
         world,
         task: w.task,
+        excluded_obstacles: Vec::new(),
     })
 }

@@ -29,6 +29,8 @@ enum Step {
 pub(crate) struct RouteGeometry {
     pub route: Vec<i64>,
     pub route_length: f64,
+    /// Arc length of the route's end (before the extension) on the path, m.
+    pub route_end_s: f64,
     pub reference: ReferencePath,
     pub corridor: Corridor,
 }
@@ -196,7 +198,136 @@ pub(crate) fn build(
             from: starts.iter().map(|&i| lanelets[i].id).collect(),
             to: goal_lanelets.iter().map(|&i| lanelets[i].id).collect(),
         })?;
+    geometry(file, lanelets, &index, &route, start, opts)
+}
 
+/// Lane following for a goal with no position: from the start lanelet (of
+/// the candidates at the start, the one whose direction there is closest
+/// to `start_heading`), successor after successor, each time the one whose
+/// end heading differs least from the current lanelet's end heading (ties:
+/// the smaller id), until the chain is at least `min_length` long past the
+/// start, has no successor, or would enter a lanelet it already holds.
+pub(crate) fn build_following(
+    file: &str,
+    lanelets: &[Lanelet],
+    start: [f64; 2],
+    start_heading: f64,
+    min_length: f64,
+    opts: &LoadOptions,
+) -> Result<RouteGeometry> {
+    let index: HashMap<i64, usize> = lanelets
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.id, i))
+        .collect();
+    let first = start_candidates(lanelets, start, start_heading)
+        .into_iter()
+        .map(|i| {
+            let c = &lanelets[i].centre;
+            let (s, _) = geom::project(c, start);
+            (
+                i,
+                wrap_angle(geom::heading_at(c, s) - start_heading).abs(),
+                s,
+            )
+        })
+        .min_by(|a, b| {
+            a.1.total_cmp(&b.1)
+                .then(lanelets[a.0].id.cmp(&lanelets[b.0].id))
+        })
+        .ok_or_else(|| Error::NoRoute {
+            file: file.to_owned(),
+            from: Vec::new(),
+            to: Vec::new(),
+        })?;
+    let chain = follow(lanelets, &index, first.0, min_length + first.2);
+    let route: Vec<(usize, Step)> = chain
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| (i, if k == 0 { Step::Start } else { Step::Successor }))
+        .collect();
+    geometry(file, lanelets, &index, &route, start, opts)
+}
+
+/// End heading of a lanelet's centre line.
+fn end_heading(l: &Lanelet) -> f64 {
+    geom::heading_at(&l.centre, geom::length(&l.centre))
+}
+
+/// The lane-following chain from `first` (see [`build_following`]): at
+/// least `min_length` of centre line from `first`'s start, where the map
+/// allows.
+fn follow(
+    lanelets: &[Lanelet],
+    index: &HashMap<i64, usize>,
+    first: usize,
+    min_length: f64,
+) -> Vec<usize> {
+    let mut chain = vec![first];
+    let mut seen: HashSet<usize> = chain.iter().copied().collect();
+    let mut length = lanelets[first].length();
+    let mut cur = first;
+    while length < min_length {
+        let h = end_heading(&lanelets[cur]);
+        let next = lanelets[cur]
+            .successors
+            .iter()
+            .filter_map(|id| index.get(id).copied())
+            .map(|j| (j, wrap_angle(end_heading(&lanelets[j]) - h).abs()))
+            .min_by(|a, b| {
+                a.1.total_cmp(&b.1)
+                    .then(lanelets[a.0].id.cmp(&lanelets[b.0].id))
+            });
+        let Some((j, _)) = next else { break };
+        if !seen.insert(j) {
+            break;
+        }
+        chain.push(j);
+        length += lanelets[j].length();
+        cur = j;
+    }
+    chain
+}
+
+/// The nearest lanelet to `p`: its index, the distance from `p` to its
+/// outline (0 inside) and half its width at the point of its centre line
+/// nearest `p`, m. `None` without lanelets.
+pub(crate) fn nearest_lanelet(lanelets: &[Lanelet], p: [f64; 2]) -> Option<(usize, f64, f64)> {
+    let (i, d) = lanelets
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let d = if l.contains(p) {
+                0.0
+            } else {
+                geom::dist_to_boundary(&l.polygon(), p)
+            };
+            (i, d)
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let l = &lanelets[i];
+    let len = l.length();
+    let frac = if len > 0.0 {
+        geom::project(&l.centre, p).0 / len
+    } else {
+        0.0
+    };
+    let at = |b: &[[f64; 2]]| {
+        let cum = geom::cumulative(b);
+        geom::point_at(b, &cum, frac * geom::length(b))
+    };
+    Some((i, d, 0.5 * geom::dist(at(&l.left), at(&l.right))))
+}
+
+/// The path and corridor of a route.
+fn geometry(
+    file: &str,
+    lanelets: &[Lanelet],
+    index: &HashMap<i64, usize>,
+    route: &[(usize, Step)],
+    start: [f64; 2],
+    opts: &LoadOptions,
+) -> Result<RouteGeometry> {
     // centre polyline; a lane change crosses over between 30 % and 70 % of
     // the remaining length of the lanelet it leaves
     let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -235,6 +366,8 @@ pub(crate) fn build(
         });
     }
 
+    let route_end = pts.last().copied().unwrap_or(start);
+
     // straight extension past the goal, with matching bounds
     let mut strips: Vec<Strip> = route
         .iter()
@@ -268,18 +401,18 @@ pub(crate) fn build(
             cause,
         })?;
 
+    // the same-direction neighbours of the route's lanelets (not theirs in
+    // turn): room to sample a lane change or an evasion into; each joins
+    // the corridor only where its bounds touch the route's (see `corridor`)
     let mut adjacent: Vec<Strip> = Vec::new();
     if opts.corridor_adjacent {
-        let on_route: HashSet<usize> = route.iter().map(|r| r.0).collect();
-        let mut seen = on_route.clone();
-        let mut stack: Vec<usize> = on_route.iter().copied().collect();
-        while let Some(i) = stack.pop() {
+        let mut seen: HashSet<usize> = route.iter().map(|r| r.0).collect();
+        for &(i, _) in route {
             let l = &lanelets[i];
             for adj in [l.adjacent_left, l.adjacent_right].into_iter().flatten() {
                 if let (true, Some(&j)) = (adj.same_direction, index.get(&adj.id))
                     && seen.insert(j)
                 {
-                    stack.push(j);
                     adjacent.push(Strip {
                         left: (&lanelets[j].left[..]).into(),
                         right: (&lanelets[j].right[..]).into(),
@@ -289,9 +422,14 @@ pub(crate) fn build(
         }
     }
     let corridor = corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?;
+    let route_end_s = reference
+        .project(route_end[0], route_end[1], None)
+        .s
+        .clamp(0.0, reference.length());
     Ok(RouteGeometry {
         route: route.iter().map(|&(i, _)| lanelets[i].id).collect(),
         route_length,
+        route_end_s,
         reference,
         corridor,
     })
@@ -509,13 +647,87 @@ mod tests {
             same_direction: true,
         });
         let lanelets = vec![a, b];
-        let mut opts = LoadOptions::default();
+        let mut opts = LoadOptions {
+            corridor_adjacent: false,
+            ..LoadOptions::default()
+        };
         let narrow = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
         assert!((narrow.corridor.width(20.0) - 3.0).abs() < 1e-6);
         opts.corridor_adjacent = true;
         let wide = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
         assert!((wide.corridor.width(20.0) - 6.0).abs() < 1e-6);
         assert!((wide.corridor.bounds(20.0).1 - 4.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn adjacent_lanes_join_only_beside_the_route() {
+        // three lanes: the route (1), its left neighbour (2) and that one's
+        // left neighbour (3): only 2 joins the corridor
+        let mut a = straight(1, 0.0, 50.0, 0.0);
+        let mut b = straight(2, 0.0, 50.0, 3.0);
+        let mut c = straight(3, 0.0, 50.0, 6.0);
+        a.adjacent_left = Some(Adjacent {
+            id: 2,
+            same_direction: true,
+        });
+        b.adjacent_right = Some(Adjacent {
+            id: 1,
+            same_direction: true,
+        });
+        b.adjacent_left = Some(Adjacent {
+            id: 3,
+            same_direction: true,
+        });
+        c.adjacent_right = Some(Adjacent {
+            id: 2,
+            same_direction: true,
+        });
+        let lanelets = vec![a, b, c];
+        let g = build(
+            "t",
+            &lanelets,
+            [5.0, 0.0],
+            0.0,
+            &[0],
+            &LoadOptions::default(),
+        )
+        .unwrap();
+        let (r, l) = g.corridor.bounds(20.0);
+        assert!((r + 1.5).abs() < 1e-6 && (l - 4.5).abs() < 1e-6, "{r} {l}");
+    }
+
+    #[test]
+    fn following_stops_at_a_loop() {
+        // 1 -> 2 -> 1: the chain holds each lanelet once
+        let mut a = straight(1, 0.0, 50.0, 0.0);
+        let mut b = straight(2, 50.0, 100.0, 0.0);
+        a.successors.push(2);
+        b.successors.push(1);
+        let lanelets = vec![a, b];
+        let g = build_following(
+            "t",
+            &lanelets,
+            [5.0, 0.0],
+            0.0,
+            1e6,
+            &LoadOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(g.route, vec![1, 2]);
+        assert!((g.route_end_s - 100.0).abs() < 0.05, "{}", g.route_end_s);
+    }
+
+    #[test]
+    fn nearest_lanelet_gives_distance_and_half_width() {
+        let lanelets = vec![straight(1, 0.0, 50.0, 0.0), straight(2, 0.0, 50.0, 20.0)];
+        let (i, d, hw) = nearest_lanelet(&lanelets, [10.0, 5.0]).unwrap();
+        assert_eq!(i, 0);
+        assert!(
+            (d - 3.5).abs() < 1e-9 && (hw - 1.5).abs() < 1e-9,
+            "{d} {hw}"
+        );
+        let (_, d, _) = nearest_lanelet(&lanelets, [10.0, 0.5]).unwrap();
+        assert!(d.abs() < 1e-12);
     }
 
     #[test]

@@ -7,9 +7,20 @@ use amble_world::{ObstacleKind, Shape};
 
 use crate::Scenario;
 
+/// An obstacle of the file left out of the world, and why.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ExcludedSummary {
+    /// Its id in the file.
+    pub id: i64,
+    /// Why (`"recorded ego"`).
+    pub reason: String,
+}
+
 /// The goal in a few words, and where it lies on the path.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GoalSummary {
+    /// `"region"` or `"survival"` (a time window only).
+    pub kind: String,
     /// Short description (position, time, speed and heading windows).
     pub description: String,
     /// Arc length of the goal's centre on the reference path, m.
@@ -33,6 +44,11 @@ pub struct Summary {
     pub dynamic_obstacles: usize,
     /// Pedestrians.
     pub pedestrians: usize,
+    /// World parts of obstacles with a set-based prediction (one per
+    /// occupancy, plus the initial state), counted once each above.
+    pub occupancy_parts: usize,
+    /// Obstacles of the file left out of the world.
+    pub excluded_obstacles: Vec<ExcludedSummary>,
     /// Initial speed, m/s.
     pub initial_velocity: f64,
     /// The goal.
@@ -84,7 +100,27 @@ impl Summary {
     /// Summary of a scenario.
     #[must_use]
     pub fn of(sc: &Scenario) -> Self {
-        let count = |k: ObstacleKind| sc.world.obstacles.iter().filter(|o| o.kind == k).count();
+        // an obstacle with a set-based prediction is several world parts
+        // sharing the file's id: count each id once
+        let mut per_id: std::collections::HashMap<i64, usize> = std::collections::HashMap::new();
+        let mut counts = [0usize; 3];
+        for o in &sc.world.obstacles {
+            let n = per_id.entry(o.id).or_insert(0);
+            *n += 1;
+            if *n == 1 {
+                counts[match o.kind {
+                    ObstacleKind::Static => 0,
+                    ObstacleKind::Dynamic => 1,
+                    ObstacleKind::Pedestrian => 2,
+                }] += 1;
+            }
+        }
+        let count = |k: ObstacleKind| match k {
+            ObstacleKind::Static => counts[0],
+            ObstacleKind::Dynamic => counts[1],
+            ObstacleKind::Pedestrian => counts[2],
+        };
+        let occupancy_parts: usize = per_id.values().filter(|&&n| n > 1).sum();
         let (_, right, left) = sc.world.corridor.samples();
         let widths = right.iter().zip(left).map(|(r, l)| l - r);
         let g = &sc.task.goal;
@@ -115,7 +151,12 @@ impl Summary {
             }
             parts.push(text);
         }
-        if parts.is_empty() {
+        if g.kind == amble_world::GoalKind::Survival {
+            parts.push(format!(
+                "survive (no position; lane following to s = {:.2} m)",
+                g.s_goal
+            ));
+        } else if parts.is_empty() {
             parts.push(format!("past s = {:.2} m", g.s_goal));
         }
         parts.extend(interval("t", "s", g.time));
@@ -129,8 +170,18 @@ impl Summary {
             static_obstacles: count(ObstacleKind::Static),
             dynamic_obstacles: count(ObstacleKind::Dynamic),
             pedestrians: count(ObstacleKind::Pedestrian),
+            occupancy_parts,
+            excluded_obstacles: sc
+                .excluded_obstacles
+                .iter()
+                .map(|e| ExcludedSummary {
+                    id: e.id,
+                    reason: e.reason.name().to_owned(),
+                })
+                .collect(),
             initial_velocity: sc.task.initial.v,
             goal: GoalSummary {
+                kind: g.kind.name().to_owned(),
                 description: parts.join("; "),
                 s_goal: g.s_goal,
             },
@@ -156,11 +207,28 @@ impl fmt::Display for Summary {
             "  obstacles         {} static, {} dynamic, {} pedestrians",
             self.static_obstacles, self.dynamic_obstacles, self.pedestrians
         )?;
+        if self.occupancy_parts > 0 {
+            writeln!(
+                f,
+                "  set-based         {} occupancy parts (each present only in its time interval)",
+                self.occupancy_parts
+            )?;
+        }
+        if self.excluded_obstacles.is_empty() {
+            writeln!(f, "  excluded          none")?;
+        } else {
+            let list: Vec<String> = self
+                .excluded_obstacles
+                .iter()
+                .map(|e| format!("obstacle {} ({})", e.id, e.reason))
+                .collect();
+            writeln!(f, "  excluded          {}", list.join(", "))?;
+        }
         writeln!(f, "  initial velocity  {:.2} m/s", self.initial_velocity)?;
         writeln!(
             f,
-            "  goal              {} (s_goal = {:.2} m)",
-            self.goal.description, self.goal.s_goal
+            "  goal              {}: {} (s_goal = {:.2} m)",
+            self.goal.kind, self.goal.description, self.goal.s_goal
         )?;
         if self.route_lanelets.is_empty() {
             writeln!(

@@ -133,15 +133,16 @@ fn layout_2018_reads_roles_speed_limits_and_shape_goals() {
     assert_relative_eq!(g.velocity.unwrap().end, 10.0);
     let l100 = sc.lanelets.iter().find(|l| l.id == 100).unwrap();
     assert!(l100.adjacent_left.unwrap().same_direction);
-    // the neighbouring lane joins the corridor only when asked
-    assert_relative_eq!(sc.world.corridor.width(20.0), 3.5, epsilon = 1e-6);
+    // the neighbouring lane (200, beside 100) joins the corridor unless
+    // asked not to
+    assert_relative_eq!(sc.world.corridor.width(20.0), 7.0, epsilon = 1e-6);
     let xml = std::fs::read_to_string(fixture("two_lanes_2018a.xml")).unwrap();
     let opts = LoadOptions {
-        corridor_adjacent: true,
+        corridor_adjacent: false,
         ..LoadOptions::default()
     };
-    let wide = amble_scenario::from_commonroad_str_with(&xml, "two_lanes.xml", &opts).unwrap();
-    assert_relative_eq!(wide.world.corridor.width(20.0), 7.0, epsilon = 1e-6);
+    let narrow = amble_scenario::from_commonroad_str_with(&xml, "two_lanes.xml", &opts).unwrap();
+    assert_relative_eq!(narrow.world.corridor.width(20.0), 3.5, epsilon = 1e-6);
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 mod commonroad;
 mod fuzz;
+mod loader_classes;
 mod summary;
 mod walkway;
 
