@@ -24,13 +24,27 @@ pub enum Error {
     /// The profile is not valid TOML or does not match the profile schema
     /// (unknown field, wrong type). The TOML error's text carries the line
     /// and column.
-    #[error("{file}: {source}")]
+    #[error(
+        "{file}: not a valid TOML device profile (expected a profile like devices/walker.toml, or a URDF named *.urdf): {source}"
+    )]
     ProfileSyntax {
         /// The profile.
         file: String,
         /// The parser's error (its `Display` shows line and column).
         #[source]
         source: toml::de::Error,
+    },
+    /// A URDF was given on its own for a kind whose limits it cannot
+    /// supply (a vehicle's wheelbase and steering).
+    #[error(
+        "{file}: a URDF alone cannot describe a {}: give a TOML profile (like devices/vehicle.toml) with its wheelbase and steering limits",
+        crate::profile::kind_name(*kind)
+    )]
+    UrdfNeedsProfile {
+        /// The URDF.
+        file: String,
+        /// The kind asked for.
+        kind: crate::DeviceKind,
     },
     /// urdf-rs could not parse the URDF.
     #[error("{file}: not a valid URDF: {source}")]

@@ -36,4 +36,4 @@ pub use bundled::{
 pub use error::{Error, Result};
 pub use limits::Limits;
 pub use model::{DeviceKind, DeviceModel};
-pub use profile::{Profile, ProfileLimits};
+pub use profile::{Profile, ProfileLimits, is_urdf};

@@ -149,6 +149,89 @@ impl DeviceModel {
     }
 }
 
+/// Whether a device file is a URDF rather than a TOML profile: by its
+/// extension (`.urdf`), else by its first non-blank character (`<`).
+#[must_use]
+pub fn is_urdf(path: &Path, text: &str) -> bool {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("urdf") => true,
+        Some(e) if e.eq_ignore_ascii_case("toml") => false,
+        _ => text
+            .trim_start_matches('\u{feff}')
+            .trim_start()
+            .starts_with('<'),
+    }
+}
+
+impl DeviceModel {
+    /// Loads a URDF on its own, with the default profile of `kind`: for a
+    /// walker or a guide robot the limits, pace and payload of the bundled
+    /// walker profile ([`crate::BUNDLED_WALKER_PROFILE`]), and its drive
+    /// wheels (`left_wheel_joint`, `right_wheel_joint`) where the URDF has
+    /// joints of those names; mass and footprint come from the URDF. A
+    /// vehicle needs a profile (wheelbase and steering are not in a URDF).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UrdfNeedsProfile`] for a vehicle, else as
+    /// [`DeviceModel::from_profile_file`].
+    pub fn from_urdf_file(path: impl AsRef<Path>, kind: DeviceKind) -> Result<Self> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        if kind == DeviceKind::Vehicle {
+            return Err(Error::UrdfNeedsProfile { file, kind });
+        }
+        let text = read(path)?;
+        let robot = urdf::parse(&text, &file)?;
+        let mut profile = Profile::from_toml_str(
+            crate::BUNDLED_WALKER_PROFILE,
+            crate::BUNDLED_WALKER_PROFILE_PATH,
+        )?;
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("urdf");
+        profile.name = format!("{stem} (URDF, default {} limits)", kind_name(kind));
+        profile.kind = kind;
+        profile.urdf = Some(file.clone());
+        let has = |name: &str| robot.joints.iter().any(|j| j.name == name);
+        if !profile
+            .drive_wheels
+            .as_ref()
+            .is_some_and(|w| w.iter().all(|n| has(n)))
+        {
+            profile.drive_wheels = None;
+        }
+        build(&profile, &file, Some((&text, &file)))
+    }
+
+    /// Loads a device file: a URDF ([`is_urdf`]) with the default profile
+    /// of `urdf_kind` ([`DeviceModel::from_urdf_file`]), anything else as a
+    /// TOML profile ([`DeviceModel::from_profile_file`]). The flag says
+    /// whether it was a URDF.
+    ///
+    /// # Errors
+    ///
+    /// As those two loaders.
+    pub fn from_file(path: impl AsRef<Path>, urdf_kind: DeviceKind) -> Result<(Self, bool)> {
+        let path = path.as_ref();
+        let text = read(path)?;
+        if is_urdf(path, &text) {
+            Ok((Self::from_urdf_file(path, urdf_kind)?, true))
+        } else {
+            let base_dir = path.parent().unwrap_or_else(|| Path::new(""));
+            let model = Self::from_profile_str(&text, base_dir, &path.display().to_string())?;
+            Ok((model, false))
+        }
+    }
+}
+
+/// `walker`, `guide_robot`, `vehicle`.
+pub(crate) fn kind_name(kind: DeviceKind) -> &'static str {
+    match kind {
+        DeviceKind::Walker => "walker",
+        DeviceKind::GuideRobot => "guide_robot",
+        DeviceKind::Vehicle => "vehicle",
+    }
+}
+
 fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_owned(),

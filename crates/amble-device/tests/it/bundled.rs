@@ -82,3 +82,78 @@ fn vehicle_numbers() {
         .expect("vehicle.toml");
     assert_eq!(from_file, v);
 }
+
+#[test]
+fn a_urdf_alone_loads_with_the_walker_defaults() {
+    let urdf = crate::devices_dir().join("walker.urdf");
+    let (model, was_urdf) =
+        amble_device::DeviceModel::from_file(&urdf, amble_device::DeviceKind::Walker)
+            .unwrap_or_else(|e| panic!("{e}"));
+    assert!(was_urdf);
+    let walker = amble_device::bundled_walker();
+    // mass, footprint and drive wheels from the URDF, limits from the
+    // walker profile: the bundled walker under another name
+    assert_eq!(model.kind, amble_device::DeviceKind::Walker);
+    assert_eq!(model.footprint, walker.footprint);
+    assert_eq!(model.wheel_radius, walker.wheel_radius);
+    assert_eq!(model.track, walker.track);
+    assert_eq!(model.limits, walker.limits);
+    approx::assert_relative_eq!(model.mass, walker.mass);
+    approx::assert_relative_eq!(model.desired_speed, walker.desired_speed);
+    assert!(model.name.contains("walker (URDF"), "{}", model.name);
+    // a guide robot takes the same defaults under its own kind
+    let robot =
+        amble_device::DeviceModel::from_urdf_file(&urdf, amble_device::DeviceKind::GuideRobot)
+            .unwrap();
+    assert_eq!(robot.kind, amble_device::DeviceKind::GuideRobot);
+    assert_eq!(robot.limits, walker.limits);
+    // a TOML profile is still a profile
+    let (toml, was_urdf) = amble_device::DeviceModel::from_file(
+        crate::devices_dir().join("walker.toml"),
+        amble_device::DeviceKind::Walker,
+    )
+    .unwrap();
+    assert!(!was_urdf);
+    assert_eq!(toml, walker);
+}
+
+#[test]
+fn a_urdf_alone_cannot_be_a_vehicle() {
+    let urdf = crate::devices_dir().join("walker.urdf");
+    let err = amble_device::DeviceModel::from_urdf_file(&urdf, amble_device::DeviceKind::Vehicle)
+        .unwrap_err();
+    assert!(
+        matches!(err, amble_device::Error::UrdfNeedsProfile { .. }),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.contains("walker.urdf") && msg.contains("TOML profile"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_file_that_is_neither_says_what_was_expected() {
+    let dir = std::env::temp_dir().join(format!("amble-device-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("robot.cfg");
+    std::fs::write(&path, "just some words\n").unwrap();
+    let err =
+        amble_device::DeviceModel::from_file(&path, amble_device::DeviceKind::Walker).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("robot.cfg") && msg.contains("not a valid TOML device profile"),
+        "{msg}"
+    );
+    assert!(msg.contains("or a URDF"), "{msg}");
+    // content starting with `<` is taken for a URDF whatever the extension
+    let xml = dir.join("robot.xml");
+    std::fs::copy(crate::devices_dir().join("walker.urdf"), &xml).unwrap();
+    assert!(
+        amble_device::DeviceModel::from_file(&xml, amble_device::DeviceKind::Walker)
+            .unwrap()
+            .1
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
