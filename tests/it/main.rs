@@ -8,5 +8,6 @@ mod common;
 mod fuzz_corpus;
 mod golden;
 mod inspect;
+mod loader_classes;
 mod malformed;
 mod robustness;

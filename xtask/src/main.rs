@@ -48,7 +48,7 @@ enum Command {
         /// baseline | proposed | regulation_only | momentum_only.
         #[arg(long, default_value = "proposed")]
         method: Method,
-        /// Device profile (TOML); default: the bundled car for CommonRoad, the walker for walkways.
+        /// Device profile (TOML) or URDF (walker defaults); default: the bundled car for CommonRoad, the walker for walkways.
         #[arg(long)]
         device: Option<PathBuf>,
         /// Planner configuration (TOML); default: built-in defaults.
@@ -120,11 +120,21 @@ fn default_device(scenario: &Scenario) -> DeviceModel {
     }
 }
 
+/// `--device FILE`: a TOML profile, or a URDF loaded with the walker's
+/// default limits (said on stderr).
 fn load_device(path: Option<&Path>, scenario: &Scenario) -> Result<DeviceModel> {
-    match path {
-        Some(p) => Ok(DeviceModel::from_profile_file(p)?),
-        None => Ok(default_device(scenario)),
+    let Some(p) = path else {
+        return Ok(default_device(scenario));
+    };
+    let (model, urdf) = DeviceModel::from_file(p, amble::device::DeviceKind::Walker)?;
+    if urdf {
+        eprintln!(
+            "note: {} is a URDF: mass and footprint from it, limits and pace the walker's defaults ({}); give a TOML profile naming it to set them",
+            p.display(),
+            amble::device::BUNDLED_WALKER_PROFILE_PATH
+        );
     }
+    Ok(model)
 }
 
 fn progress_bar(len: usize, label: &str) -> indicatif::ProgressBar {

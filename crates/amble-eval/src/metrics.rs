@@ -238,6 +238,21 @@ pub struct Outcome {
     pub min_clearance: f64,
     /// Mean executed speed, m/s.
     pub mean_speed: f64,
+    /// The goal's kind: `"region"`, or `"survival"` for a goal with only a
+    /// time window (then `goal_reached` means the window's end was reached
+    /// on the road, inside the corridor, with no collision). An added key.
+    #[serde(default)]
+    pub goal_kind: amble::world::GoalKind,
+}
+
+/// An obstacle of the scenario file left out of the world
+/// (`metrics.json` `excluded_obstacles`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct ExcludedObstacle {
+    /// Its id in the file.
+    pub id: i64,
+    /// Why (`"recorded ego"`).
+    pub reason: String,
 }
 
 /// METRICS.md `timing`.
@@ -295,6 +310,11 @@ pub struct Metrics {
     pub feasibility: Feasibility,
     /// Timing.
     pub timing: Timing,
+    /// Obstacles of the scenario file left out of the world (the ego
+    /// recorded among the obstacles); always written, `[]` when none. An
+    /// added key.
+    #[serde(default)]
+    pub excluded_obstacles: Vec<ExcludedObstacle>,
 }
 
 /// RMS of the second difference of a sequence.

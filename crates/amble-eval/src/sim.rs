@@ -3,12 +3,13 @@
 use std::time::Instant;
 
 use amble::scenario::Scenario;
+use amble::world::GoalKind;
 use amble::{Plan, PlanStatus, Planner, PlanningState, TrajectoryPoint};
 use serde::Serialize;
 
 use crate::metrics::{
-    AbsStats, BoundaryJump, EndpointNn, Feasibility, InfeasibleRate, Metrics, Outcome,
-    PlanConsistency, Timing, median, nearest_neighbour_distances, quantile_sorted,
+    AbsStats, BoundaryJump, EndpointNn, ExcludedObstacle, Feasibility, InfeasibleRate, Metrics,
+    Outcome, PlanConsistency, Timing, median, nearest_neighbour_distances, quantile_sorted,
     second_difference_rms,
 };
 use crate::{Error, Result};
@@ -42,6 +43,9 @@ pub enum StopReason {
     Collision,
     /// The time limit (or `max_steps`) ran out.
     TimeLimit,
+    /// A survival goal's window ended with the device off the road
+    /// (outside the corridor or past the route's end).
+    OffRoad,
 }
 
 /// One executed state.
@@ -177,7 +181,12 @@ pub fn run(
             break;
         }
         if task.goal.is_reached(&state.cartesian(), state.s, t) {
-            stop = StopReason::Goal;
+            // a survival goal is met only on the road
+            stop = if task.goal.kind != GoalKind::Survival || on_road(world, &state) {
+                StopReason::Goal
+            } else {
+                StopReason::OffRoad
+            };
             break;
         }
         if step == total_steps {
@@ -232,6 +241,13 @@ pub fn run(
         metrics,
         plans,
     })
+}
+
+/// Whether the state's reference point lies on the road: within the path
+/// and inside the corridor's bounds there.
+fn on_road(world: &amble::world::World, p: &TrajectoryPoint) -> bool {
+    let (r, l) = world.corridor.bounds(p.s);
+    p.s >= 0.0 && p.s <= world.reference.length() && p.d >= r && p.d <= l
 }
 
 #[derive(Default)]
@@ -441,6 +457,7 @@ fn compute_metrics(
                 1e9
             },
             mean_speed: mean(&speeds),
+            goal_kind: scenario.task.goal.kind,
         },
         jerk_long: AbsStats::of(&jl),
         jerk_lat: AbsStats::of(&jt),
@@ -476,5 +493,13 @@ fn compute_metrics(
             candidates_median: median(&cand),
             candidates_per_s: median(&cps),
         },
+        excluded_obstacles: scenario
+            .excluded_obstacles
+            .iter()
+            .map(|e| ExcludedObstacle {
+                id: e.id,
+                reason: e.reason.name().to_owned(),
+            })
+            .collect(),
     }
 }

@@ -1,0 +1,79 @@
+//! What the loader classes of issue 11 feed the closed loop: a survival goal
+//! succeeds only on the road, and `metrics.json` names the goal's kind and
+//! the obstacles left out of the world.
+
+use amble::Method;
+use amble::world::GoalKind;
+use amble_eval::{SimConfig, StopReason};
+
+use crate::common::{remove, root, run, temp_dir};
+
+fn class(name: &str) -> String {
+    let path = root().join("tests/commonroad").join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The survival fixture with its window ending at the start and the start
+/// moved to `y`: the run ends at step 0, before any planning.
+fn survival_at(y: &str) -> amble::scenario::Scenario {
+    let xml = class("survival_lane_following.xml")
+        .replace(
+            "<intervalStart>40</intervalStart><intervalEnd>80</intervalEnd>",
+            "<intervalStart>0</intervalStart><intervalEnd>0</intervalEnd>",
+        )
+        .replace(
+            "<point><x>5.0</x><y>0.0</y></point>",
+            &format!("<point><x>5.0</x><y>{y}</y></point>"),
+        );
+    amble::scenario::from_commonroad_str(&xml, "survival.xml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn survival_is_reached_only_inside_the_corridor() {
+    let sc = survival_at("0.5");
+    assert_eq!(sc.task.goal.kind, GoalKind::Survival);
+    let r = run(&sc, Method::Baseline, &SimConfig::default());
+    assert_eq!(r.stop, StopReason::Goal);
+    assert!(r.metrics.outcome.goal_reached);
+    assert_eq!(r.metrics.outcome.goal_kind, GoalKind::Survival);
+
+    // 2.5 m left of the centre line is off the lane (|y| <= 1.75) but
+    // within half a lane width of it: the loader accepts the start, and the
+    // window ends with the device off the road
+    let off = survival_at("2.5");
+    let (r_bound, l_bound) = off.world.corridor.bounds(5.0);
+    assert!(l_bound < 2.5 && r_bound < 0.0, "{r_bound} {l_bound}");
+    let r = run(&off, Method::Baseline, &SimConfig::default());
+    assert_eq!(r.stop, StopReason::OffRoad);
+    assert!(!r.metrics.outcome.goal_reached);
+}
+
+#[test]
+fn metrics_name_the_goal_kind_and_the_excluded_obstacles() {
+    let xml = class("recorded_ego.xml");
+    let sc = amble::scenario::from_commonroad_str(&xml, "recorded_ego.xml").unwrap();
+    let sim = SimConfig {
+        max_steps: Some(3),
+        ..SimConfig::default()
+    };
+    let r = run(&sc, Method::Baseline, &sim);
+    // the recorded ego would have been a collision at t = 0
+    assert!(!r.metrics.outcome.collision);
+    let dir = temp_dir("excluded");
+    r.write(&dir).expect("write");
+    let text = std::fs::read_to_string(dir.join("metrics.json")).expect("metrics.json");
+    let m: serde_json::Value = serde_json::from_str(&text).expect("parses");
+    assert_eq!(
+        m["excluded_obstacles"],
+        serde_json::json!([{"id": 42, "reason": "recorded ego"}])
+    );
+    assert_eq!(m["outcome"]["goal_kind"], "region");
+    remove(&dir);
+
+    // always present: `[]` when nothing is left out
+    let xml = class("occupancy_set.xml");
+    let sc = amble::scenario::from_commonroad_str(&xml, "occupancy_set.xml").unwrap();
+    let r = run(&sc, Method::Baseline, &sim);
+    let v = serde_json::to_value(&r.metrics).unwrap();
+    assert_eq!(v["excluded_obstacles"], serde_json::json!([]));
+}
