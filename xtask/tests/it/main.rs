@@ -3,4 +3,5 @@
 //! same scenario (determinism).
 
 mod determinism;
+mod device;
 mod malformed;
