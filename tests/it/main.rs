@@ -8,6 +8,7 @@ mod common;
 mod fuzz_corpus;
 mod golden;
 mod inspect;
+mod loader_classes;
 mod malformed;
 mod robustness;
 mod task;

@@ -1,8 +1,9 @@
 //! xtask's one integration-test binary: runs the built `cargo xtask`
 //! (`CARGO_BIN_EXE_xtask`) on the malformed-input corpus, twice on the
-//! same scenario (determinism), and on small batches (failures recorded,
-//! shards merged).
+//! same scenario (determinism), on small batches (failures recorded,
+//! shards merged), and with a URDF or a wrong file as `--device`.
 
 mod determinism;
+mod device;
 mod experiments;
 mod malformed;
