@@ -376,9 +376,6 @@ fn geometry(
             right: (&lanelets[i].right[..]).into(),
         })
         .collect();
-    // where the mapped road ends: the straight extension past it only
-    // gives the path room beyond the goal and is not drivable
-    let route_end = pts.last().copied();
     let ext = opts.goal_extension;
     if ext > 0.0 && pts.len() >= 2 {
         let (a, b) = (pts[pts.len() - 2], pts[pts.len() - 1]);
@@ -424,22 +421,14 @@ fn geometry(
             }
         }
     }
-<<<<<<< HEAD
-    let end_s = route_end.map_or(reference.length(), |p| {
-        reference
-            .project(p[0], p[1], None)
-            .s
-            .clamp(0.0, reference.length())
-    });
-    let corridor =
-        corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?.with_end(end_s);
-=======
-    let corridor = corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?;
+    // the corridor ends where the mapped road does: the straight extension
+    // past it only gives the path room beyond the goal and is not drivable
     let route_end_s = reference
         .project(route_end[0], route_end[1], None)
         .s
         .clamp(0.0, reference.length());
->>>>>>> loader
+    let corridor =
+        corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?.with_end(route_end_s);
     Ok(RouteGeometry {
         route: route.iter().map(|&(i, _)| lanelets[i].id).collect(),
         route_length,
