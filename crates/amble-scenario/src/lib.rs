@@ -383,14 +383,24 @@ pub fn from_commonroad_str_with(
             opts,
         )?
     } else {
-        route::build(
+        // a region goal ends the task where the route does (the goal
+        // lanelets are its last); CommonRoad maps end where the recording
+        // did, just past them, so the corridor runs on over the path's
+        // straight extension: with the map's end as the hard end 4 of the
+        // corpus's region goals could not be entered at their goal speed
+        let geo = route::build(
             file,
             &parsed.lanelets,
             start,
             problem.initial.theta,
             &goal_lanelets,
             opts,
-        )?
+        )?;
+        let end = geo.reference.length();
+        route::RouteGeometry {
+            corridor: geo.corridor.clone().with_end(end),
+            ..geo
+        }
     };
     let route_set: std::collections::HashSet<i64> = geo.route.iter().copied().collect();
     let speed_limit = parsed

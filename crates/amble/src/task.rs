@@ -13,8 +13,9 @@ pub enum DesiredSpeedRule {
     /// `desired_speed` and the task's initial speed, so that recorded
     /// traffic behind it is not made to run into it), changed only as far
     /// as needed to arrive inside the goal's time window (10 % inside each
-    /// end) and, for a vehicle, inside the goal's speed window. A window
-    /// of `[0, 1000]` s gives the pace, not a crawl.
+    /// end) and, for a vehicle, inside the goal's speed window, within
+    /// ±5 m/s of the current speed (as the peer). A window of `[0, 1000]` s
+    /// gives the pace, not a crawl.
     #[default]
     Pace,
     /// The peer's (Frenetix) rule: for a vehicle, the remaining distance to
@@ -104,7 +105,11 @@ pub fn desired_speed(
                 }
             }
             if vehicle && !goal.asks_for_stop() {
-                v_des = speed_window(goal.velocity, v_des);
+                // inside the goal's speed window, changed by at most 5 m/s
+                // a cycle (as the peer's rule: without that step limit a
+                // window of [-5, 5] m/s braked a car at 20 m/s at once and
+                // it never reached the goal region, OSC_CutIn-1_2_T-1)
+                v_des = speed_window(goal.velocity, v_des).clamp(v - 5.0, v + 5.0);
             }
             v_des
         }
