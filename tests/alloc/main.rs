@@ -1,13 +1,15 @@
-//! A planning cycle allocates nothing once warmed up (issue 6): every
-//! buffer of the planner, and the caller's [`Plan`], is reused.
+//! A planning cycle allocates nothing once warmed up (issues 6 and 13):
+//! every buffer of the planner, and the caller's [`Plan`], is reused, the
+//! default configuration included (the proposed method's polish on).
 //!
-//! One stage is outside the guarantee: the proposed method's constrained
-//! polish of the winner (`PlannerConfig::polish`, on by default) builds a
-//! clarabel solver per call, which allocates (about 90 blocks per polish,
-//! seen with `valgrind --tool=dhat`; clarabel's `solve` itself allocates 2
-//! even on a reused solver). The proposed method is therefore checked with
-//! the polish off, and the test reports, without failing, what the polish
-//! adds.
+//! The polish of the winner takes the minimiser of its QP's objective
+//! without clarabel wherever that minimiser already satisfies every limit
+//! (it is then the QP's solution); only a cycle whose winner would leave a
+//! limit builds a clarabel solver, which allocates (about 90 blocks per
+//! solve, seen with `valgrind --tool=dhat`). Such a cycle reports its
+//! interior-point iterations in `Plan::polish`; the test asserts zero
+//! allocations in every other warm cycle, and that these are the great
+//! majority.
 //!
 //! The counting allocator is `stats_alloc`'s instrumented system
 //! allocator; it counts for the whole process, which is why this test is
@@ -28,15 +30,16 @@ fn load(rel: &str) -> Scenario {
     amble::scenario::load(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// Closed loop over `steps` cycles of `sc`; returns the heap allocations
-/// counted in each cycle after the first two (the first fills the
-/// buffers; the second is the first with a previous plan).
+/// Closed loop over `steps` cycles of `sc`; returns, for each cycle after
+/// the first two (the first fills the buffers; the second is the first
+/// with a previous plan), the heap allocations counted and whether the
+/// polish ran clarabel.
 fn allocations_per_cycle(
     sc: &Scenario,
     config: PlannerConfig,
     device: DeviceModel,
     steps: usize,
-) -> Vec<usize> {
+) -> Vec<(usize, bool)> {
     let mut planner = Planner::new(config, device).expect("planner");
     let dt = planner.config().sampling.dt;
     let mut t = sc.task.t0;
@@ -58,7 +61,8 @@ fn allocations_per_cycle(
             .expect("cycle");
         let stats = region.change();
         if step >= 2 {
-            counts.push(stats.allocations + stats.reallocations);
+            let qp = out.polish.as_ref().is_some_and(|p| p.iterations > 0);
+            counts.push((stats.allocations + stats.reallocations, qp));
         }
         assert!(!out.trajectory.is_empty(), "{}: empty plan", sc.name);
         std::mem::swap(&mut previous, &mut out);
@@ -86,36 +90,41 @@ fn a_warm_cycle_allocates_nothing() {
         (&statics, amble::device::bundled_vehicle()),
     ];
     let mut failures = Vec::new();
+    let (mut warm, mut with_qp) = (0, 0);
     for method in [Method::Baseline, Method::Proposed] {
         for (sc, device) in &cases {
-            let mut config = PlannerConfig::for_method(method);
-            config.polish = false;
-            let counts = allocations_per_cycle(sc, config, device.clone(), 25);
-            assert_eq!(counts.len(), 23);
-            // Zero in every warm cycle, also on the T-junction, where cars
-            // enter the collision region during the run (its bin buffer is
-            // reserved for every obstacle from the first cycle on).
-            if counts.iter().any(|&n| n > 0) {
-                failures.push(format!("{} {}: {counts:?}", sc.name, method.name()));
+            for polish in [true, false] {
+                if !polish && method == Method::Baseline {
+                    continue;
+                }
+                let mut config = PlannerConfig::for_method(method);
+                config.polish = polish;
+                let counts = allocations_per_cycle(sc, config, device.clone(), 25);
+                assert_eq!(counts.len(), 23);
+                warm += counts.len();
+                with_qp += counts.iter().filter(|(_, qp)| *qp).count();
+                // Zero in every warm cycle that did not run clarabel, also on
+                // the T-junction, where cars enter the collision region
+                // during the run (its bin buffer is reserved for every
+                // obstacle from the first cycle on).
+                if counts.iter().any(|&(n, qp)| n > 0 && !qp) {
+                    failures.push(format!(
+                        "{} {} (polish {polish}): {counts:?}",
+                        sc.name,
+                        method.name()
+                    ));
+                }
             }
         }
     }
-    // what the polish adds (clarabel), reported only
-    for (sc, device) in &cases {
-        let counts = allocations_per_cycle(
-            sc,
-            PlannerConfig::for_method(Method::Proposed),
-            device.clone(),
-            8,
-        );
-        eprintln!(
-            "{} proposed with polish: {counts:?} allocations per cycle",
-            sc.name
-        );
-    }
+    eprintln!("{with_qp} of {warm} warm cycles ran the polish QP (clarabel)");
     assert!(
         failures.is_empty(),
         "allocations per warm cycle:\n{}",
         failures.join("\n")
+    );
+    assert!(
+        with_qp * 10 <= warm,
+        "{with_qp} of {warm} warm cycles needed clarabel"
     );
 }

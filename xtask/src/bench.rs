@@ -99,6 +99,22 @@ struct NearObstacles {
     busiest_ratio: f64,
 }
 
+/// Screening (`MomentumConfig::relinearise_best`): how often the winner
+/// differs from refining every candidate with every pass, over every
+/// recorded state of the proposed method at level 2 (`all` checks).
+#[derive(Serialize)]
+struct Screening {
+    /// `relinearise_best` (0: every candidate).
+    relinearise_best: usize,
+    states: usize,
+    /// States whose selected candidate differs from the one with 0.
+    winner_differs: usize,
+    winner_differs_fraction: f64,
+    /// One timed cycle per state.
+    cycle_ms_median: f64,
+    refinement_us_median: f64,
+}
+
 #[derive(Serialize)]
 struct Report {
     machine: String,
@@ -107,6 +123,7 @@ struct Report {
     states: Vec<usize>,
     sweep: Vec<Row>,
     near_obstacles: Vec<NearObstacles>,
+    screening: Vec<Screening>,
     criterion_ns_median: Vec<(String, f64)>,
     peer: serde_json::Value,
 }
@@ -170,6 +187,52 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
         previous = Some(plan);
     }
     Ok(cases)
+}
+
+/// The screening rows: every `stride`-th recorded state of the proposed
+/// method, replanned with each `relinearise_best`.
+fn screening(sc: &Scenario, stride: usize) -> Result<Vec<Screening>> {
+    let cases = record(sc, Method::Proposed)?;
+    let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
+    let mut reference: Vec<Option<usize>> = Vec::new();
+    let mut rows = Vec::new();
+    for k in [0, 16, 32, 64, 128, 256] {
+        let mut cfg = config(Method::Proposed, 2, FeasibilityMode::All);
+        cfg.momentum.relinearise_best = k;
+        let mut planner = Planner::new(cfg, amble::device::bundled_vehicle())?;
+        let mut out = Plan::default();
+        let (mut ms, mut refine, mut winners) = (Vec::new(), Vec::new(), Vec::new());
+        for case in &picked {
+            planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+            let t = Instant::now();
+            planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            refine.push(out.timing.refinement_us);
+            winners.push(out.selected);
+        }
+        if k == 0 {
+            reference.clone_from(&winners);
+        }
+        let differs = winners
+            .iter()
+            .zip(&reference)
+            .filter(|(a, b)| a != b)
+            .count();
+        let row = Screening {
+            relinearise_best: k,
+            states: picked.len(),
+            winner_differs: differs,
+            winner_differs_fraction: differs as f64 / picked.len().max(1) as f64,
+            cycle_ms_median: median(&mut ms),
+            refinement_us_median: median(&mut refine),
+        };
+        eprintln!(
+            "screening relinearise_best {k}: winner differs in {differs}/{} states, median {:.3} ms (refinement {:.0} µs)",
+            row.states, row.cycle_ms_median, row.refinement_us_median
+        );
+        rows.push(row);
+    }
+    Ok(rows)
 }
 
 /// Times `reps` cycles of every case with one planner; returns the cycle
@@ -327,7 +390,9 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
     if !args.no_criterion {
         let mut cmd = std::process::Command::new(env!("CARGO"));
         cmd.current_dir(root)
-            .args(["bench", "--workspace", "--locked", "--"]);
+            // only the bench targets: libtest (the libraries' and test
+            // binaries' harness) refuses criterion's `--quick`
+            .args(["bench", "--workspace", "--locked", "--bench", "*", "--"]);
         if args.quick {
             cmd.arg("--quick");
         }
@@ -463,6 +528,7 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
             );
         }
     }
+    let screening = screening(&sc, if args.quick { 3 } else { 1 })?;
     let peer = std::fs::read_to_string(root.join("docs/peer_bench.json"))
         .ok()
         .and_then(|s| serde_json::from_str(&s).ok())
@@ -474,6 +540,7 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         states,
         sweep,
         near_obstacles,
+        screening,
         criterion_ns_median: criterion_medians(&root.join("target/criterion")),
         peer,
     };
@@ -552,6 +619,21 @@ fn markdown(r: &Report) -> String {
             n.busiest_ms_median,
             n.busiest_ratio
         );
+    }
+    if !r.screening.is_empty() {
+        s.push_str("\n| relinearise_best | states | winner differs | fraction | cycle ms | refinement µs |\n|---:|---:|---:|---:|---:|---:|\n");
+        for x in &r.screening {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.3} | {:.3} | {:.0} |",
+                x.relinearise_best,
+                x.states,
+                x.winner_differs,
+                x.winner_differs_fraction,
+                x.cycle_ms_median,
+                x.refinement_us_median
+            );
+        }
     }
     if !r.criterion_ns_median.is_empty() {
         s.push_str("\n| criterion bench | median |\n|---|---:|\n");

@@ -123,6 +123,17 @@ pub struct MomentumConfig {
     /// and `F_int` at the previous iterate (the first at the sampled
     /// polynomial). ≥ 1. Default 2.
     pub passes: usize,
+    /// Screening: when > 0 (and fewer than the batch), only the
+    /// `relinearise_best` candidates with the lowest `J` after the first
+    /// pass get the later, relinearised passes; every other candidate keeps
+    /// its first-pass solution (the exact minimiser of the quadratic model
+    /// linearised at its sampled polynomial) and its `J` there. 0 refines
+    /// every candidate with every pass. Not applied to low-speed batches
+    /// with [`KeepPath`](LowSpeedLateral::KeepPath). Default 64: on the
+    /// recorded states of ZAM_Tjunction-1_100_T-1 (`cargo xtask bench`,
+    /// the screening table of docs/PERFORMANCE.md) it is measured against
+    /// 0 for how often the winner changes.
+    pub relinearise_best: usize,
     /// QP solves of the polish, `F_int` relinearised between them. ≥ 1.
     /// Default 1.
     pub polish_passes: usize,
@@ -160,6 +171,7 @@ impl Default for MomentumConfig {
             w_terminal: 3.0,
             w_eta: 1.0,
             passes: 2,
+            relinearise_best: 64,
             polish_passes: 1,
             polish_max_iter: 100,
             low_speed_lateral: LowSpeedLateral::RefineTime,

@@ -244,6 +244,25 @@ impl Trajectory {
         write_row(batch, c, &xs, &xd, &us, &ud);
     }
 
+    /// The inverse of [`stacked`](Self::stacked): states from per axis
+    /// stacked `[p_k, ṗ_k, p̈_k]` and jerks per axis.
+    pub(crate) fn from_stacked(dt: f64, [xs, xd]: [&[f64]; 2], [us, ud]: [&[f64]; 2]) -> Self {
+        let states = xs
+            .chunks_exact(3)
+            .zip(xd.chunks_exact(3))
+            .map(|(a, b)| FrenetState {
+                s: a[0],
+                s_d: a[1],
+                s_dd: a[2],
+                d: b[0],
+                d_d: b[1],
+                d_dd: b[2],
+            })
+            .collect();
+        let jerk = us.iter().zip(ud).map(|(a, b)| [*a, *b]).collect();
+        Self { dt, states, jerk }
+    }
+
     /// Per axis stacked states `[p_0, ṗ_0, p̈_0, p_1, …]`.
     pub(crate) fn stacked(&self) -> (Vec<f64>, Vec<f64>) {
         let mut xs = Vec::with_capacity(3 * self.states.len());

@@ -69,6 +69,12 @@ struct Scratch {
     b_d: Vec<f64>,
     /// faer's Cholesky workspace.
     chol: Vec<std::mem::MaybeUninit<u8>>,
+    /// Columns of the candidates that get the relinearised passes
+    /// ([`MomentumConfig::relinearise_best`]), ascending.
+    active: Vec<usize>,
+    /// Their jerks / right-hand sides, compact (`N × K`) per axis.
+    us_k: Mat<f64>,
+    ud_k: Mat<f64>,
 }
 
 /// The sampled polynomials' positions of the last refined batch, kept for
@@ -98,6 +104,9 @@ impl Default for Scratch {
             b_s: Vec::new(),
             b_d: Vec::new(),
             chol: Vec::new(),
+            active: Vec::new(),
+            us_k: z(),
+            ud_k: z(),
         }
     }
 }
@@ -183,6 +192,8 @@ pub struct Refiner {
     sampled: Sampled,
     /// Candidate columns on the current rayon pool ([`set_parallel`](Refiner::set_parallel)).
     parallel: bool,
+    /// Buffers of [`polish`](Refiner::polish), kept between cycles.
+    pub(crate) polish_scratch: crate::polish::PolishScratch,
 }
 
 impl Refiner {
@@ -198,6 +209,7 @@ impl Refiner {
             scratch: Scratch::default(),
             sampled: Sampled::default(),
             parallel: false,
+            polish_scratch: crate::polish::PolishScratch::default(),
         })
     }
 
@@ -427,6 +439,7 @@ impl Refiner {
             scratch,
             sampled,
             parallel,
+            ..
         } = self;
         let Some(fac) = factor.as_ref() else {
             unreachable!("ensure_factor leaves a factor")
@@ -465,9 +478,13 @@ impl Refiner {
             out.clear();
             out.extend((0..rows).map(|i| (0..3).map(|c| fac.cond.f[(i, c)] * x0[c]).sum::<f64>()));
         };
-        free(&x0s, &mut scratch.fs);
-        free(&x0d, &mut scratch.fd);
-        let (fs, fd) = (&scratch.fs, &scratch.fd);
+        let (mut fs_buf, mut fd_buf) = (
+            std::mem::take(&mut scratch.fs),
+            std::mem::take(&mut scratch.fd),
+        );
+        free(&x0s, &mut fs_buf);
+        free(&x0d, &mut fd_buf);
+        let (fs, fd) = (&fs_buf, &fd_buf);
 
         let axis = Axis::new(dt);
         let sampled_ref = &*sampled;
@@ -494,7 +511,40 @@ impl Refiner {
         for v in &mut b {
             v.resize(rows, 0.0);
         }
-        for _ in 0..config.passes {
+        // Screening: after the first pass (the exact quadratic refinement
+        // of every candidate, linearised at its sampled polynomial), the
+        // relinearised passes run on the `relinearise_best` candidates best
+        // by `J`; the others keep the first pass's solution.
+        let keep_path = config.low_speed_lateral == LowSpeedLateral::KeepPath
+            && batch.mode == Some(LateralMode::LowSpeed);
+        let screen = config.relinearise_best > 0
+            && config.relinearise_best < count
+            && config.passes > 1
+            && !keep_path;
+        for pass in 0..config.passes {
+            if screen && pass > 0 {
+                if pass == 1 {
+                    score_into(
+                        problem,
+                        targets,
+                        sampled_ref,
+                        first,
+                        scratch,
+                        terms,
+                        *parallel,
+                    );
+                    select_best(terms, config.relinearise_best, &mut scratch.active);
+                }
+                relinearise_subset(
+                    scratch,
+                    [&fac.l_s, &fac.l_d],
+                    &axis,
+                    [x0s, x0d],
+                    rhs,
+                    &mut b,
+                );
+                continue;
+            }
             // Right-hand sides, one column per candidate.
             if *parallel {
                 par_columns(
@@ -543,6 +593,7 @@ impl Refiner {
             }
         }
         [scratch.b_s, scratch.b_d] = b;
+        (scratch.fs, scratch.fd) = (fs_buf, fd_buf);
 
         // Low-speed batches with the sampled path kept: the lateral state is
         // d(s(t)) of the refined s(t).
@@ -577,22 +628,73 @@ impl Refiner {
             let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
             write_row(batch, first + j, xs, xd, us, ud);
         }
-        let score = |j: usize| {
-            let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
-            let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
-            let (ps, pd) = sampled.get(first + j, n1).expect("stored above");
-            problem.terms(&targets[j], ps, pd, xs, xd, us, ud)
-        };
-        if *parallel {
-            terms.resize(count, ObjectiveTerms::default());
-            terms
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(j, t)| *t = score(j));
+        if screen {
+            // the first pass's terms stand for the others
+            for &j in &scratch.active {
+                terms[j] = score_one(problem, targets, sampled, first, scratch, j);
+            }
         } else {
-            terms.extend((0..count).map(score));
+            score_into(problem, targets, sampled, first, scratch, terms, *parallel);
         }
         Ok(refactored)
+    }
+
+    /// The minimiser of `problem`'s quadratic model linearised at the
+    /// iterate `(xs, xd)` (stacked states), without inequality constraints:
+    /// one relinearisation pass of one column with the cached factor,
+    /// exactly as [`refine_batch`](Self::refine_batch) computes it; the jerks
+    /// into `out_u` and the exact forward simulation from `ξ_0` into `out_x`
+    /// (per axis `[s, d]`). `b` holds the linear terms (resized).
+    ///
+    /// # Errors
+    /// [`Error::NotPositiveDefinite`] if a refactorisation fails.
+    #[expect(clippy::too_many_arguments, reason = "one column's slices")]
+    pub(crate) fn unconstrained_step<E: Environment + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, E>,
+        target: &TerminalTarget,
+        [ps, pd]: [&[f64]; 2],
+        [xs, xd]: [&[f64]; 2],
+        [out_xs, out_xd]: [&mut Vec<f64>; 2],
+        [out_us, out_ud]: [&mut Vec<f64>; 2],
+        [b_s, b_d]: [&mut Vec<f64>; 2],
+    ) -> Result<()> {
+        let n1 = problem.sigma2.len();
+        let (n, rows) = (n1 - 1, 3 * n1);
+        self.ensure_factor(problem, n1)?;
+        let Some(fac) = self.factor.as_ref() else {
+            unreachable!("ensure_factor leaves a factor")
+        };
+        for v in [&mut *b_s, &mut *b_d, &mut *out_xs, &mut *out_xd] {
+            v.clear();
+            v.resize(rows, 0.0);
+        }
+        for v in [&mut *out_us, &mut *out_ud] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        problem.linear(target, ps, pd, xs, xd, b_s, b_d);
+        let (x0s, x0d) = problem.shared.x0_axes();
+        for (b, q, x0) in [
+            (&mut *b_s, &fac.hess.qs, x0s),
+            (&mut *b_d, &fac.hess.qd, x0d),
+        ] {
+            for (i, (b, q)) in b.iter_mut().zip(q).enumerate() {
+                let f: f64 = (0..3).map(|c| fac.cond.f[(i, c)] * x0[c]).sum();
+                *b += q * f;
+            }
+        }
+        let axis = Axis::new(problem.dt);
+        adjoint(&axis, b_s, out_us);
+        adjoint(&axis, b_d, out_ud);
+        for (l, u) in [(&fac.l_s, &mut *out_us), (&fac.l_d, &mut *out_ud)] {
+            let mut u = faer::MatMut::from_column_major_slice_mut(u.as_mut_slice(), n, 1);
+            solve_lower_triangular_in_place(l.as_ref(), u.as_mut(), Par::Seq);
+            solve_upper_triangular_in_place(l.transpose(), u.as_mut(), Par::Seq);
+        }
+        simulate(&axis, x0s, out_us, out_xs);
+        simulate(&axis, x0d, out_ud, out_xd);
+        Ok(())
     }
 
     /// Builds and factors the condensed Hessians unless the cached key
@@ -688,7 +790,110 @@ impl Refiner {
         for m in [&mut self.scratch.us, &mut self.scratch.ud] {
             m.reserve(steps, candidates);
         }
+        let best = self.config.relinearise_best.min(candidates);
+        for m in [&mut self.scratch.us_k, &mut self.scratch.ud_k] {
+            m.reserve(steps, best);
+        }
+        self.scratch.active.reserve(candidates);
         self.sampled.reserve(candidates, samples);
+    }
+}
+
+/// `J` and its terms of column `j` (candidate `first + j`) at the iterate.
+fn score_one<E: Environment + ?Sized>(
+    problem: &Problem<'_, E>,
+    targets: &[TerminalTarget],
+    sampled: &Sampled,
+    first: usize,
+    scratch: &Scratch,
+    j: usize,
+) -> ObjectiveTerms {
+    let n1 = problem.sigma2.len();
+    let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
+    let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
+    let (ps, pd) = sampled.get(first + j, n1).expect("stored by solve_with");
+    problem.terms(&targets[j], ps, pd, xs, xd, us, ud)
+}
+
+/// The terms of every column into `terms` (replaced), on the current rayon
+/// pool if `parallel` (each column alone: the same result).
+fn score_into<E: Environment + ?Sized>(
+    problem: &Problem<'_, E>,
+    targets: &[TerminalTarget],
+    sampled: &Sampled,
+    first: usize,
+    scratch: &Scratch,
+    terms: &mut Vec<ObjectiveTerms>,
+    parallel: bool,
+) {
+    let count = targets.len();
+    terms.clear();
+    if parallel {
+        terms.resize(count, ObjectiveTerms::default());
+        terms
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(j, t)| *t = score_one(problem, targets, sampled, first, scratch, j));
+    } else {
+        terms.extend((0..count).map(|j| score_one(problem, targets, sampled, first, scratch, j)));
+    }
+}
+
+/// The columns of the `k` smallest `J` (ties by column), in ascending column
+/// order, into `active`.
+fn select_best(terms: &[ObjectiveTerms], k: usize, active: &mut Vec<usize>) {
+    active.clear();
+    active.extend(0..terms.len());
+    let key = |&j: &usize| (terms[j].total, j);
+    let order = |a: &usize, b: &usize| {
+        let (ta, ja) = key(a);
+        let (tb, jb) = key(b);
+        ta.total_cmp(&tb).then(ja.cmp(&jb))
+    };
+    if k < active.len() {
+        active.select_nth_unstable_by(k, order);
+        active.truncate(k);
+    }
+    active.sort_unstable();
+}
+
+/// One relinearised pass of the columns in `scratch.active` only: their
+/// right-hand sides into the compact `K`-column matrices, one
+/// multi-right-hand-side solve per axis, the forward simulation back into
+/// their columns of `xs`, `xd`, and their jerks into `us`, `ud`.
+fn relinearise_subset(
+    scratch: &mut Scratch,
+    [l_s, l_d]: [&Mat<f64>; 2],
+    axis: &Axis,
+    [x0s, x0d]: [[f64; 3]; 2],
+    rhs: impl Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut [Vec<f64>; 2]),
+    b: &mut [Vec<f64>; 2],
+) {
+    let (k, n) = (scratch.active.len(), scratch.us.nrows());
+    for m in [&mut scratch.us_k, &mut scratch.ud_k] {
+        m.resize_with(n, k, |_, _| 0.0);
+    }
+    for (a, &j) in scratch.active.iter().enumerate() {
+        rhs(
+            j,
+            [scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j)],
+            [
+                scratch.us_k.col_as_slice_mut(a),
+                scratch.ud_k.col_as_slice_mut(a),
+            ],
+            b,
+        );
+    }
+    for (l, u) in [(l_s, &mut scratch.us_k), (l_d, &mut scratch.ud_k)] {
+        solve_lower_triangular_in_place(l.as_ref(), u.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(l.transpose(), u.as_mut(), Par::Seq);
+    }
+    for (a, &j) in scratch.active.iter().enumerate() {
+        let (us, ud) = (scratch.us_k.col_as_slice(a), scratch.ud_k.col_as_slice(a));
+        simulate(axis, x0s, us, scratch.xs.col_as_slice_mut(j));
+        simulate(axis, x0d, ud, scratch.xd.col_as_slice_mut(j));
+        scratch.us.col_as_slice_mut(j).copy_from_slice(us);
+        scratch.ud.col_as_slice_mut(j).copy_from_slice(ud);
     }
 }
 

@@ -637,7 +637,7 @@ impl Planner {
         out.dropped = dropped;
         out.low_speed = mode == LateralMode::LowSpeed;
         out.t0 = state.t;
-        out.polish = None;
+        let previous_polish = out.polish.take();
         out.r_ep = None;
 
         match best {
@@ -663,6 +663,7 @@ impl Planner {
                         &mut self.checker,
                         &mut self.scratch_report,
                         &mut out.trajectory,
+                        previous_polish,
                     ));
                     timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
                 }

@@ -523,13 +523,21 @@ impl Proposed {
         checker: &mut Checker,
         report: &mut FeasibilityReport,
         out: &mut Vec<TrajectoryPoint>,
+        previous: Option<PolishRecord>,
     ) -> PolishRecord {
+        // the previous record's status string, reused (no allocation)
+        let mut name = previous.map(|p| p.status).unwrap_or_default();
+        name.clear();
+        let record = |mut name: String, what: &str, iterations: u32, applied: bool| {
+            name.push_str(what);
+            PolishRecord {
+                status: name,
+                iterations,
+                applied,
+            }
+        };
         let Some(shared) = self.shared.as_ref().filter(|_| self.shared_ok) else {
-            return PolishRecord {
-                status: "NotRefined".into(),
-                iterations: 0,
-                applied: false,
-            };
+            return record(name, "NotRefined", 0, false);
         };
         let limits = PolishLimits {
             v_max: v_limit,
@@ -551,11 +559,7 @@ impl Proposed {
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
         };
         let Some(target) = self.targets.get(c).copied() else {
-            return PolishRecord {
-                status: "NoTarget".into(),
-                iterations: 0,
-                applied: false,
-            };
+            return record(name, "NoTarget", 0, false);
         };
         let result = self
             .refiner
@@ -574,11 +578,7 @@ impl Proposed {
                 applied = true;
             }
         }
-        PolishRecord {
-            status: format!("{status:?}"),
-            iterations,
-            applied,
-        }
+        record(name, status.name(), iterations, applied)
     }
 }
 

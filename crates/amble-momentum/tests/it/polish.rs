@@ -44,7 +44,8 @@ proptest! {
         r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
         let res = r.polish(&mut b, 0, &targets[0], &shared, &env, &LIMITS).unwrap();
         prop_assert_eq!(res.status, SolverStatus::Solved);
-        prop_assert!(res.iterations > 0);
+        // clarabel ran exactly when the unconstrained step left the limits
+        prop_assert_eq!(res.qp_solves > 0, res.iterations > 0);
         let i0 = b.row(0).start;
         let start = [b.s[i0], b.s_d[i0], b.s_dd[i0], b.d[i0], b.d_d[i0], b.d_dd[i0]];
         for (g, w) in start.iter().zip([xi0.s, xi0.s_d, xi0.s_dd, xi0.d, xi0.d_d, xi0.d_dd]) {

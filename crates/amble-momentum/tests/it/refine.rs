@@ -18,8 +18,10 @@ fn batched_solve_equals_each_candidate_alone() {
     let mut alone = batched.clone();
     let shared = common::shared(xi0, N + 1, 12.0);
     let env = Street::default();
+    // every candidate with every pass (no screening: 75 candidates)
     let cfg = MomentumConfig {
         passes: 3,
+        relinearise_best: 0,
         ..MomentumConfig::default()
     };
     let stats = Refiner::new(cfg.clone())
@@ -384,4 +386,63 @@ fn shape_errors_are_reported_not_panicked() {
             .is_err()
     );
     assert!(SharedInputs::new(xi0, vec![[0.0; 2]; N + 1], 0.0).is_err());
+}
+
+#[test]
+fn screening_relinearises_the_best_and_keeps_the_first_pass_for_the_rest() {
+    // Street: a state-dependent environment (saturated cues, F_int), so the
+    // second pass moves every candidate.
+    let xi0 = common::walker_start();
+    let ends = common::ends(&xi0, 3, 3, 4, 3.0);
+    let (b0, targets) = common::batch(xi0, &ends, 0.1, 30, 1.1);
+    let shared = common::shared(xi0, 31, 12.0);
+    let env = common::Street::default();
+    let run = |passes: usize, best: usize| {
+        let mut r = Refiner::new(MomentumConfig {
+            passes,
+            relinearise_best: best,
+            ..MomentumConfig::default()
+        })
+        .unwrap();
+        let mut b = b0.clone();
+        let stats = r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
+        (b, stats.terms)
+    };
+    let (all, all_terms) = run(2, 0);
+    let (first, first_terms) = run(1, 0);
+    let k = 5;
+    let (screened, screened_terms) = run(2, k);
+    // the K best by J after the first pass
+    let mut order: Vec<usize> = (0..targets.len()).collect();
+    order.sort_by(|&a, &b| first_terms[a].total.total_cmp(&first_terms[b].total));
+    let best = &order[..k];
+    let close = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-9 * (1.0 + y.abs()))
+    };
+    let mut moved = 0;
+    for c in 0..targets.len() {
+        let got = common::row_values(&screened, c);
+        let (want, want_j) = if best.contains(&c) {
+            (common::row_values(&all, c), all_terms[c].total)
+        } else {
+            (common::row_values(&first, c), first_terms[c].total)
+        };
+        assert!(close(&got, &want), "candidate {c}");
+        assert!((screened_terms[c].total - want_j).abs() <= 1e-9 * (1.0 + want_j.abs()));
+        if !close(&common::row_values(&all, c), &common::row_values(&first, c)) {
+            moved += 1;
+        }
+    }
+    assert!(moved > k, "the second pass changed only {moved} candidates");
+    // K ≥ the batch: every candidate, every pass
+    let (every, every_terms) = run(2, targets.len());
+    for c in 0..targets.len() {
+        assert!(close(
+            &common::row_values(&every, c),
+            &common::row_values(&all, c)
+        ));
+        assert_eq!(every_terms[c].total.to_bits(), all_terms[c].total.to_bits());
+    }
 }
