@@ -709,7 +709,7 @@ impl Planner {
                 out.status = PlanStatus::Emergency;
                 out.selected = None;
                 out.cost = CostTerms::default();
-                self.emergency(&start, mode, world, state.t, &mut out.trajectory);
+                self.emergency(&start, mode, world, state.t, hard_end, &mut out.trajectory);
             }
         }
         timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
@@ -748,16 +748,20 @@ impl Planner {
     /// `a_b`, exceed the jerk limit or roll backwards, so it is the first of
     /// a few options (the same stop over longer times up to H, then gentler
     /// partial stops at H); the first that keeps `s̈ ≥ −a_b`, `|s⃛| ≤ j_max`
-    /// and `ṡ ≥ 0` is taken. When none does (a start outside the limits,
+    /// and `ṡ ≥ 0` and stays short of the route's hard end is taken (two
+    /// more options come to rest exactly at that end, for a stop the others
+    /// would carry past it). When none does (a start outside the limits,
     /// or standing with a negative acceleration), the options are tried
     /// again from the start with `s̈0 = 0`, and the least violating of all
-    /// is taken.
+    /// is taken (the violation: the largest excess over `a_b` or `j_max`
+    /// in m/s² or m/s³, backward speed in m/s, or distance past the end in m).
     fn emergency(
         &mut self,
         start: &FrenetStart,
         mode: LateralMode,
         world: &World,
         t0: f64,
+        hard_end: f64,
         out: &mut Vec<TrajectoryPoint>,
     ) {
         let cfg = &self.config.sampling;
@@ -792,10 +796,33 @@ impl Planner {
             self.specs
                 .push(spec(cfg.horizon, (start.s_d - shed).max(0.0)));
         }
+        // and to rest exactly at the route's hard end, for a stop that the
+        // free stops would carry past it
+        if start.s < hard_end && hard_end.is_finite() {
+            // the quintic to rest over the gap at about the mean speed of a
+            // free stop, and over the free stop's and the horizon's times
+            let t_gap = (2.5 * (hard_end - start.s) / start.s_d.max(1e-3))
+                .clamp(cfg.t_min.min(cfg.horizon), cfg.horizon);
+            for t_end in [t_gap, t_stop, cfg.horizon] {
+                self.specs.push(CandidateSpec {
+                    t_end,
+                    longitudinal: Longitudinal::Position {
+                        s1: hard_end,
+                        s_d1: 0.0,
+                        s_dd1: 0.0,
+                    },
+                    d_end: start.d,
+                    index: [u16::MAX; 3],
+                });
+            }
+        }
         // how far a row leaves the limits (0 within them)
         let violation = |b: &CandidateBatch, c: usize| {
             b.row(c).fold(0.0_f64, |v, i| {
-                let over = (-b.s_dd[i] - a).max(b.s_ddd[i].abs() - jerk).max(-b.s_d[i]);
+                let over = (-b.s_dd[i] - a)
+                    .max(b.s_ddd[i].abs() - jerk)
+                    .max(-b.s_d[i])
+                    .max(PAST_END_WEIGHT * (b.s[i] - hard_end));
                 if over.is_nan() {
                     f64::INFINITY
                 } else {
@@ -836,6 +863,11 @@ impl Planner {
         }
     }
 }
+
+/// How much a metre past the route's hard end counts against an emergency
+/// stop, against one m/s² over the brake limit (or m/s³ over the jerk
+/// limit): leaving the walkway is worse than braking a little harder.
+const PAST_END_WEIGHT: f64 = 100.0;
 
 /// [`FeasibilityMode::CheapestFirst`]: checks the candidates in ascending
 /// cost (ties by index, so the winner is the one [`FeasibilityMode::All`]
