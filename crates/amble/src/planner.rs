@@ -857,10 +857,65 @@ impl Planner {
         let spec = [self.specs[c]];
         if amble_sampling::fill(&mut self.scratch, cfg.grid(), from, &spec, mode).is_ok() {
             amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
+            let collides = self
+                .checker
+                .check_candidate(&self.scratch, world, 0)
+                .contains(amble_feasibility::Reason::Collision);
+            if collides && self.hard_brake(start, mode, world, a, t0, out) {
+                return;
+            }
             write_row(&self.scratch, 0, t0, out);
         } else {
             out.clear();
         }
+    }
+
+    /// Full braking when the comfort-shaped stop collides (issue 11): the
+    /// deceleration steps to the brake limit `a_b` at once and stays there
+    /// to rest, `ṡ(t) = ṡ0 − a_b t` (the quartic from `s̈0 = −a_b` to
+    /// `(0, −a_b)` at `T = ṡ0/a_b`, or to `ṡ0 − a_b H` at the horizon),
+    /// half the distance of the quartic stop with a peak of 0.75 `a_b`. It
+    /// jumps the acceleration and the jerk at `t0`, so it is taken only when
+    /// it does not collide (checked against the prepared world) while the
+    /// gentler stop does. Returns whether it was written to `out`.
+    fn hard_brake(
+        &mut self,
+        start: &FrenetStart,
+        mode: LateralMode,
+        world: &World,
+        a: f64,
+        t0: f64,
+        out: &mut Vec<TrajectoryPoint>,
+    ) -> bool {
+        let cfg = &self.config.sampling;
+        let v0 = start.s_d.max(0.0);
+        if v0 <= 1e-3 {
+            return false;
+        }
+        let (t_end, s_d1) = if v0 / a <= cfg.horizon {
+            ((v0 / a).max(1e-3), 0.0)
+        } else {
+            (cfg.horizon, v0 - a * cfg.horizon)
+        };
+        let from = FrenetStart { s_dd: -a, ..*start };
+        let spec = [CandidateSpec {
+            t_end,
+            longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: -a },
+            d_end: start.d,
+            index: [u16::MAX; 3],
+        }];
+        if amble_sampling::fill(&mut self.scratch, cfg.grid(), &from, &spec, mode).is_err() {
+            return false;
+        }
+        amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
+        let set = self.checker.check_candidate(&self.scratch, world, 0);
+        if set.contains(amble_feasibility::Reason::Collision)
+            || set.contains(amble_feasibility::Reason::Velocity)
+        {
+            return false;
+        }
+        write_row(&self.scratch, 0, t0, out);
+        true
     }
 }
 
@@ -1118,8 +1173,15 @@ mod tests {
         if v0 <= brake * horizon / 1.5 {
             assert!(last.v.abs() < 1e-6 && last.s_d.abs() < 1e-6, "{last:?}");
         } else {
+            // the quartic sheds 0.95 of a·H/1.5; where that stop would hit
+            // the wall, full braking sheds up to a·H (`hard_brake`)
             let expected = v0 - 0.95 * brake * horizon / 1.5;
-            approx::assert_abs_diff_eq!(last.s_d, expected, epsilon = 1e-9);
+            let full = (v0 - brake * horizon).max(0.0);
+            assert!(
+                last.s_d <= expected + 1e-9 && last.s_d >= full - 1e-9,
+                "ends at {} m/s, between {full} and {expected} expected",
+                last.s_d
+            );
         }
     }
 
