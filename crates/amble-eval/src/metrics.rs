@@ -246,14 +246,9 @@ pub struct Outcome {
 }
 
 /// An obstacle of the scenario file left out of the world
-/// (`metrics.json` `excluded_obstacles`).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
-pub struct ExcludedObstacle {
-    /// Its id in the file.
-    pub id: i64,
-    /// Why (`"recorded ego"`).
-    pub reason: String,
-}
+/// (`metrics.json` `excluded_obstacles`): the record `inspect --json`
+/// writes too.
+pub type ExcludedObstacle = amble::scenario::ExcludedSummary;
 
 /// METRICS.md `timing`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]

@@ -497,10 +497,7 @@ fn compute_metrics(
         excluded_obstacles: scenario
             .excluded_obstacles
             .iter()
-            .map(|e| ExcludedObstacle {
-                id: e.id,
-                reason: e.reason.name().to_owned(),
-            })
+            .map(ExcludedObstacle::from)
             .collect(),
     }
 }

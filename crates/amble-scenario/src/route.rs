@@ -569,6 +569,18 @@ mod tests {
     use super::*;
     use crate::Adjacent;
 
+    /// Makes `right` and `left` same-direction neighbours.
+    fn side_by_side(right: &mut Lanelet, left: &mut Lanelet) {
+        right.adjacent_left = Some(Adjacent {
+            id: left.id,
+            same_direction: true,
+        });
+        left.adjacent_right = Some(Adjacent {
+            id: right.id,
+            same_direction: true,
+        });
+    }
+
     fn straight(id: i64, x0: f64, x1: f64, y: f64) -> Lanelet {
         let left = vec![[x0, y + 1.5], [x1, y + 1.5]];
         let right = vec![[x0, y - 1.5], [x1, y - 1.5]];
@@ -614,14 +626,7 @@ mod tests {
     fn falls_back_to_a_lane_change() {
         let mut a = straight(1, 0.0, 50.0, 0.0);
         let mut b = straight(2, 0.0, 50.0, 3.0);
-        a.adjacent_left = Some(Adjacent {
-            id: 2,
-            same_direction: true,
-        });
-        b.adjacent_right = Some(Adjacent {
-            id: 1,
-            same_direction: true,
-        });
+        side_by_side(&mut a, &mut b);
         let lanelets = vec![a, b];
         let opts = LoadOptions::default();
         let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
@@ -641,14 +646,7 @@ mod tests {
     fn adjacent_flag_widens_the_corridor() {
         let mut a = straight(1, 0.0, 50.0, 0.0);
         let mut b = straight(2, 0.0, 50.0, 3.0);
-        a.adjacent_left = Some(Adjacent {
-            id: 2,
-            same_direction: true,
-        });
-        b.adjacent_right = Some(Adjacent {
-            id: 1,
-            same_direction: true,
-        });
+        side_by_side(&mut a, &mut b);
         let lanelets = vec![a, b];
         let mut opts = LoadOptions {
             corridor_adjacent: false,
@@ -669,22 +667,8 @@ mod tests {
         let mut a = straight(1, 0.0, 50.0, 0.0);
         let mut b = straight(2, 0.0, 50.0, 3.0);
         let mut c = straight(3, 0.0, 50.0, 6.0);
-        a.adjacent_left = Some(Adjacent {
-            id: 2,
-            same_direction: true,
-        });
-        b.adjacent_right = Some(Adjacent {
-            id: 1,
-            same_direction: true,
-        });
-        b.adjacent_left = Some(Adjacent {
-            id: 3,
-            same_direction: true,
-        });
-        c.adjacent_right = Some(Adjacent {
-            id: 2,
-            same_direction: true,
-        });
+        side_by_side(&mut a, &mut b);
+        side_by_side(&mut b, &mut c);
         let lanelets = vec![a, b, c];
         let g = build(
             "t",

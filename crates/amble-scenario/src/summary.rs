@@ -7,13 +7,23 @@ use amble_world::{ObstacleKind, Shape};
 
 use crate::Scenario;
 
-/// An obstacle of the file left out of the world, and why.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+/// An obstacle of the file left out of the world, and why: the record
+/// `inspect --json` and `metrics.json` (`excluded_obstacles`) both write.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ExcludedSummary {
     /// Its id in the file.
     pub id: i64,
     /// Why (`"recorded ego"`).
     pub reason: String,
+}
+
+impl From<&crate::ExcludedObstacle> for ExcludedSummary {
+    fn from(e: &crate::ExcludedObstacle) -> Self {
+        Self {
+            id: e.id,
+            reason: e.reason.name().to_owned(),
+        }
+    }
 }
 
 /// The goal in a few words, and where it lies on the path.
@@ -174,10 +184,7 @@ impl Summary {
             excluded_obstacles: sc
                 .excluded_obstacles
                 .iter()
-                .map(|e| ExcludedSummary {
-                    id: e.id,
-                    reason: e.reason.name().to_owned(),
-                })
+                .map(ExcludedSummary::from)
                 .collect(),
             initial_velocity: sc.task.initial.v,
             goal: GoalSummary {

@@ -963,7 +963,6 @@ fn cheapest_feasible(
     None
 }
 
-/// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.
 /// Whether candidate `c` reaches past `hard_end` (the route's hard end,
 /// [`crate::task::hard_end`]) anywhere on the grid, padding included.
 pub(crate) fn beyond(batch: &CandidateBatch, c: usize, hard_end: f64) -> bool {
@@ -1016,6 +1015,7 @@ fn push_stop_candidates(
     }
 }
 
+/// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.
 pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec<TrajectoryPoint>) {
     out.clear();
     let r = batch.row(c);

@@ -13,7 +13,7 @@ pub enum DesiredSpeedRule {
     /// `desired_speed` and the task's initial speed, so that recorded
     /// traffic behind it is not made to run into it), changed only as far
     /// as needed to arrive inside the goal's time window (10 % inside each
-    /// end) and, for a vehicle, inside the goal's speed window, within
+    /// end, at most 1 s) and, for a vehicle, inside the goal's speed window, within
     /// ±5 m/s of the current speed (as the peer). A window of `[0, 1000]` s
     /// gives the pace, not a crawl.
     #[default]
@@ -91,7 +91,9 @@ pub fn desired_speed(
             let mut v_des = pace;
             if let (true, Some(w)) = (region, goal.time) {
                 let remaining = goal.s_goal - s;
-                let margin = 0.1 * (w.end - w.start).max(0.0);
+                // 10 % inside each end, at most a second: a [0, 1000] s
+                // window must not hold the device back for 100 s
+                let margin = (0.1 * (w.end - w.start).max(0.0)).min(1.0);
                 let (early, late) = (w.start + margin, w.end - margin);
                 if remaining > 0.0 {
                     // fast enough not to arrive after the window, slow
@@ -171,4 +173,99 @@ pub fn stop_profile(
         decel,
         jerk,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_path::CartesianState;
+    use amble_world::{Corridor, GoalRegion, Interval, SurfaceProfile};
+
+    fn task(kind: GoalKind, s_goal: f64, time: Option<(f64, f64)>, v0: f64) -> Task {
+        Task {
+            initial: CartesianState {
+                x: 0.0,
+                y: 0.0,
+                theta: 0.0,
+                kappa: 0.0,
+                v: v0,
+                a: 0.0,
+            },
+            t0: 0.0,
+            goal: GoalRegion {
+                kind,
+                shapes: Vec::new(),
+                time: time.map(|(start, end)| Interval { start, end }),
+                velocity: None,
+                orientation: None,
+                s_goal,
+            },
+            time_limit: 100.0,
+        }
+    }
+
+    /// A far goal with a wide window gives the pace under the default rule
+    /// and the peer's crawl under the peer's rule.
+    #[test]
+    fn a_wide_window_gives_the_pace_not_a_crawl() {
+        let car = amble_device::bundled_vehicle();
+        let t = task(GoalKind::Region, 500.0, Some((0.0, 1000.0)), 10.0);
+        let pace = desired_speed(DesiredSpeedRule::Pace, &car, &t, 0.0, 10.0, 0.0);
+        assert!((pace - car.desired_speed).abs() < 1e-12, "{pace}");
+        let peer = desired_speed(DesiredSpeedRule::Peer, &car, &t, 0.0, 10.0, 0.0);
+        assert!(
+            (peer - 5.0).abs() < 1e-12,
+            "{peer}: 500 m over 500 s, then ±5 m/s"
+        );
+    }
+
+    /// The pace changes only as far as the window needs: faster when the
+    /// pace would arrive after the window's end (10 % inside it), slower
+    /// when it would arrive before its start.
+    #[test]
+    fn the_pace_is_moved_into_the_time_window() {
+        let walker = amble_device::bundled_walker();
+        let late = task(GoalKind::Region, 20.0, Some((0.0, 10.0)), 0.0);
+        let v = desired_speed(DesiredSpeedRule::Pace, &walker, &late, 0.0, 1.0, 0.0);
+        assert!(
+            (v - walker.limits.v_max).abs() < 1e-12,
+            "{v}: 20 m by 9 s needs 2.2 m/s"
+        );
+        let late = task(GoalKind::Region, 12.0, Some((0.0, 11.0)), 0.0);
+        let v = desired_speed(DesiredSpeedRule::Pace, &walker, &late, 0.0, 1.0, 0.0);
+        assert!((v - 1.2).abs() < 1e-9, "{v}: 12 m by 10 s");
+        let early = task(GoalKind::Region, 10.0, Some((40.0, 60.0)), 0.0);
+        let v = desired_speed(DesiredSpeedRule::Pace, &walker, &early, 0.0, 1.0, 0.0);
+        assert!((v - 10.0 / 41.0).abs() < 1e-9, "{v}");
+        let survival = task(GoalKind::Survival, f64::INFINITY, Some((0.0, 10.0)), 0.0);
+        let v = desired_speed(DesiredSpeedRule::Pace, &walker, &survival, 0.0, 1.0, 0.0);
+        assert!((v - walker.desired_speed).abs() < 1e-12);
+    }
+
+    /// The hard end keeps the front and the margin on the corridor; the stop
+    /// is the nearer of the destination and the hard end, and none is
+    /// returned while it is out of reach.
+    #[test]
+    fn the_stop_is_the_nearer_of_destination_and_route_end() {
+        let walker = amble_device::bundled_walker();
+        let world = World {
+            name: "w".into(),
+            reference: amble_path::ReferencePath::from_polyline(&[[0.0, 0.0], [100.0, 0.0]])
+                .unwrap(),
+            corridor: Corridor::constant(-1.0, 1.0).unwrap().with_end(100.0),
+            obstacles: Vec::new(),
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        };
+        let end = hard_end(&world, &walker, 0.2);
+        assert!((end - (100.0 - walker.front_extent() - 0.2)).abs() < 1e-12);
+        let cfg = TaskConfig::default();
+        let near = stop_profile(&cfg, &walker, Some(50.0), end, 48.0, 1.4, 3.0).unwrap();
+        assert!((near.s_stop - 50.0).abs() < 1e-12);
+        assert!((near.decel - 0.5 * walker.limits.brake_limit()).abs() < 1e-12);
+        let at_end = stop_profile(&cfg, &walker, Some(150.0), end, 95.0, 1.4, 3.0).unwrap();
+        assert!((at_end.s_stop - end).abs() < 1e-12);
+        assert!(stop_profile(&cfg, &walker, None, end, 10.0, 1.4, 3.0).is_none());
+    }
 }
