@@ -89,6 +89,15 @@ pub struct MomentumConfig {
     /// present defaults and 2, `jerk_long` median/IQR there were
     /// 0.0035/0.045 m/s³ against 0.00002/0.0067 with 0.25.
     pub lambda_j: f64,
+    /// `ω_c`, s⁴ (as `ℓ_j`): jerk continuity across replans,
+    /// `Δt ω_c m ‖u_0 − ū_0‖²` with `ū_0` the previous plan's jerk at `t_0`
+    /// ([`SharedInputs::set_previous_jerk`](crate::SharedInputs::set_previous_jerk);
+    /// off without a previous plan). The kinetic term keeps consecutive
+    /// plans' velocities alike, the start state their accelerations; this
+    /// term is the next derivative, the boundary jerk jump of METRICS.md.
+    /// 0 switches it off. Default chosen on the tuning set
+    /// (docs/FIDELITY.md).
+    pub jerk_continuity: f64,
     /// `ℓ_u`, 1/s²: robustness weight `λ_u = ℓ_u m` on
     /// `Ψ_u = σ²(t)(1 + c_u ṡ²)` with `σ²` in m². Default 0.1 (was 1): the
     /// speed gradient `2 λ_u σ² c_u ṡ` outweighs the bounded pace cue as soon
@@ -152,6 +161,9 @@ pub struct MomentumConfig {
     pub low_speed_lateral: LowSpeedLateral,
 }
 
+/// Default of [`MomentumConfig::jerk_continuity`].
+const JERK_CONTINUITY: f64 = 0.5;
+
 impl Default for MomentumConfig {
     fn default() -> Self {
         Self {
@@ -163,6 +175,7 @@ impl Default for MomentumConfig {
             interaction: 1.0,
             lambda_s: 0.1,
             lambda_j: 0.25,
+            jerk_continuity: JERK_CONTINUITY,
             lambda_u: 0.1,
             c_u: 1.0,
             w_track: 1.0,
@@ -192,6 +205,7 @@ impl MomentumConfig {
             ("k_d", self.k_d),
             ("interaction", self.interaction),
             ("lambda_s", self.lambda_s),
+            ("jerk_continuity", self.jerk_continuity),
             ("lambda_u", self.lambda_u),
             ("c_u", self.c_u),
             ("w_track", self.w_track),

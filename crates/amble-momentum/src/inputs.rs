@@ -23,6 +23,8 @@ pub struct SharedInputs {
     xi0: FrenetState,
     v_bar: Vec<[f64; 2]>,
     mass: f64,
+    /// `ū_0 = [s⃛̄_0, d⃛̄_0]`: the previous plan's jerk at `t_0`, if any.
+    u_bar0: Option<[f64; 2]>,
 }
 
 impl SharedInputs {
@@ -35,7 +37,12 @@ impl SharedInputs {
     /// state or velocity, [`Error::ShapeMismatch`] for fewer than 2 samples.
     pub fn new(xi0: FrenetState, v_bar: Vec<[f64; 2]>, mass: f64) -> Result<Self> {
         Self::check(&xi0, &v_bar, mass)?;
-        Ok(Self { xi0, v_bar, mass })
+        Ok(Self {
+            xi0,
+            v_bar,
+            mass,
+            u_bar0: None,
+        })
     }
 
     /// [`new`](Self::new) in place: the same checks, `v_bar` refilled from
@@ -52,6 +59,7 @@ impl SharedInputs {
     ) -> Result<()> {
         self.xi0 = xi0;
         self.mass = mass;
+        self.u_bar0 = None;
         self.v_bar.clear();
         self.v_bar.extend(v_bar);
         Self::check(&self.xi0, &self.v_bar, mass)
@@ -113,6 +121,21 @@ impl SharedInputs {
     #[must_use]
     pub fn mass(&self) -> f64 {
         self.mass
+    }
+
+    /// Sets `ū_0`, the previous plan's jerk `[s⃛, d⃛]` at `t_0` (m/s³), that
+    /// the jerk-continuity term pulls the first jerk of every refined plan
+    /// toward ([`MomentumConfig::jerk_continuity`](crate::MomentumConfig::jerk_continuity));
+    /// `None` (the default, and after every [`reset`](Self::reset)) or a
+    /// non-finite value switches the term off.
+    pub fn set_previous_jerk(&mut self, jerk: Option<[f64; 2]>) {
+        self.u_bar0 = jerk.filter(|j| j.iter().all(|v| v.is_finite()));
+    }
+
+    /// `ū_0`, if set.
+    #[must_use]
+    pub fn previous_jerk(&self) -> Option<[f64; 2]> {
+        self.u_bar0
     }
 
     pub(crate) fn x0_axes(&self) -> ([f64; 3], [f64; 3]) {

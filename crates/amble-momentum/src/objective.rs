@@ -27,6 +27,9 @@ pub struct ObjectiveTerms {
     pub momentum_change: f64,
     /// `Σ dt λ_j ‖u_k‖²`.
     pub jerk: f64,
+    /// `dt ω_c m ‖u_0 − ū_0‖²`, jerk continuity with the previous plan
+    /// (0 without one).
+    pub jerk_continuity: f64,
     /// `Σ dt λ_u σ²_k (1 + c_u ṡ_k²)` (eq. (uncertainty_proxy)).
     pub robustness: f64,
     /// `Σ dt w_tr ‖p_k − p_poly,k‖²`.
@@ -54,6 +57,7 @@ pub(crate) struct Weights {
     int: f64,
     lam_s: f64,
     lam_j: f64,
+    jc: f64,
     lam_u: f64,
     c_u: f64,
     tr: f64,
@@ -74,6 +78,7 @@ impl Weights {
             int: c.interaction * m,
             lam_s: c.lambda_s * m,
             lam_j: c.lambda_j * m,
+            jc: c.jerk_continuity * m,
             lam_u: c.lambda_u * m,
             c_u: c.c_u,
             tr: c.w_track * m,
@@ -149,13 +154,15 @@ pub(crate) struct Problem<'a, E: Environment + ?Sized> {
 }
 
 /// The diagonal Hessian of the quadratic model: `qs`, `qd` per axis over the
-/// stacked states (`3(N+1)`), `r` per jerk. Depends only on N, dt, m, the
-/// weights and the shared `σ²_k`.
+/// stacked states (`3(N+1)`), `r` per jerk and `r0` more on the first one
+/// (jerk continuity). Depends only on N, dt, m, the weights, the shared
+/// `σ²_k` and whether a previous jerk is set.
 #[derive(Debug, Clone)]
 pub(crate) struct Hessian {
     pub qs: Vec<f64>,
     pub qd: Vec<f64>,
     pub r: f64,
+    pub r0: f64,
 }
 
 impl<E: Environment + ?Sized> Problem<'_, E> {
@@ -168,6 +175,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
             qs: Vec::new(),
             qd: Vec::new(),
             r: 0.0,
+            r0: 0.0,
         };
         self.hessian_into(&mut h);
         h
@@ -176,7 +184,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
     /// [`hessian`](Self::hessian) into `h`'s buffers.
     pub(crate) fn hessian_into(&self, h: &mut Hessian) {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
-        let Hessian { qs, qd, r } = h;
+        let Hessian { qs, qd, r, r0 } = h;
         qs.clear();
         qs.resize(3 * (n + 1), 0.0);
         qd.clear();
@@ -200,6 +208,19 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         qd[i + 1] += 2.0 * (w.lam_ep * w.w_ep2[2] + w.eta);
         qd[i + 2] += 2.0 * (w.lam_ep * w.w_ep2[3] + w.eta);
         *r = dt * 2.0 * w.lam_j;
+        *r0 = if self.shared.previous_jerk().is_some() {
+            dt * 2.0 * w.jc
+        } else {
+            0.0
+        };
+    }
+
+    /// The jerk-continuity term's share of the right-hand side `−c` of
+    /// the first jerk, per axis: `2 dt ω_c m ū_0` (0 without `ū_0`).
+    pub(crate) fn first_jerk_rhs(&self) -> [f64; 2] {
+        self.shared
+            .previous_jerk()
+            .map_or([0.0; 2], |u| u.map(|u| 2.0 * self.dt * self.w.jc * u))
     }
 
     /// The linear term `q` of the quadratic model at the iterate `(xs, xd)`:
@@ -287,6 +308,11 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         for (a, b) in us.iter().zip(ud) {
             o.jerk += dt * w.lam_j * (a * a + b * b);
         }
+        if let (Some(u0), Some(a), Some(b)) = (self.shared.previous_jerk(), us.first(), ud.first())
+        {
+            let (ea, eb) = (a - u0[0], b - u0[1]);
+            o.jerk_continuity = dt * w.jc * (ea * ea + eb * eb);
+        }
         let i = 3 * n;
         let eta = [xs[i + 1], xs[i + 2], xd[i + 1], xd[i + 2]];
         let (es, ed) = (xs[i] - t.s1, xd[i] - t.d1);
@@ -304,6 +330,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
             + o.interaction
             + o.momentum_change
             + o.jerk
+            + o.jerk_continuity
             + o.robustness
             + o.tracking
             + o.endpoint
@@ -373,6 +400,9 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
                 let b = &axis.b;
                 grad[k][ax] =
                     dt * 2.0 * w.lam_j * u[k] + b[0] * lam[0] + b[1] * lam[1] + b[2] * lam[2];
+                if let (0, Some(u0)) = (k, self.shared.previous_jerk()) {
+                    grad[k][ax] += dt * 2.0 * w.jc * (u[k] - u0[ax]);
+                }
                 if k == 0 {
                     break;
                 }

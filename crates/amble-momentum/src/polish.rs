@@ -452,6 +452,13 @@ fn solve_qp<E: Environment + ?Sized>(
         p_diag[ui(k, 0)] = hess.r * scale;
         p_diag[ui(k, 1)] = hess.r * scale;
     }
+    if n > 0 {
+        let c0 = problem.first_jerk_rhs();
+        for ax in 0..2 {
+            p_diag[ui(0, ax)] += hess.r0 * scale;
+            q[ui(0, ax)] = -c0[ax] * scale;
+        }
+    }
 
     // Constraints A z + s = b: equalities first (zero cone), then A z ≤ b.
     let (mut rows, mut cols, mut vals, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());

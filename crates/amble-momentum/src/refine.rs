@@ -38,6 +38,8 @@ struct Key {
     samples: usize,
     dt: u64,
     mass: u64,
+    /// Whether the jerk-continuity weight is on the first jerk.
+    continuity: bool,
     sigma2: Vec<u64>,
 }
 
@@ -503,6 +505,11 @@ impl Refiner {
                 }
                 adjoint(&axis, b_s, us);
                 adjoint(&axis, b_d, ud);
+                let c0 = problem.first_jerk_rhs();
+                if let (Some(a), Some(b)) = (us.first_mut(), ud.first_mut()) {
+                    *a += c0[0];
+                    *b += c0[1];
+                }
             };
         let mut b = [
             std::mem::take(&mut scratch.b_s),
@@ -687,6 +694,11 @@ impl Refiner {
         let axis = Axis::new(problem.dt);
         adjoint(&axis, b_s, out_us);
         adjoint(&axis, b_d, out_ud);
+        let c0 = problem.first_jerk_rhs();
+        if let (Some(a), Some(b)) = (out_us.first_mut(), out_ud.first_mut()) {
+            *a += c0[0];
+            *b += c0[1];
+        }
         for (l, u) in [(&fac.l_s, &mut *out_us), (&fac.l_d, &mut *out_ud)] {
             let mut u = faer::MatMut::from_column_major_slice_mut(u.as_mut_slice(), n, 1);
             solve_lower_triangular_in_place(l.as_ref(), u.as_mut(), Par::Seq);
@@ -708,10 +720,12 @@ impl Refiner {
         samples: usize,
     ) -> Result<bool> {
         let (dt, mass) = (problem.dt.to_bits(), problem.shared.mass().to_bits());
+        let continuity = problem.shared.previous_jerk().is_some();
         if self.factor.as_ref().is_some_and(|f| {
             f.key.samples == samples
                 && f.key.dt == dt
                 && f.key.mass == mass
+                && f.key.continuity == continuity
                 && f.key.sigma2.len() == problem.sigma2.len()
                 && f.key
                     .sigma2
@@ -746,6 +760,7 @@ impl Refiner {
                     qs: Vec::new(),
                     qd: Vec::new(),
                     r: 0.0,
+                    r0: 0.0,
                 },
                 empty(),
                 empty(),
@@ -755,12 +770,12 @@ impl Refiner {
         sigma2.extend(problem.sigma2.iter().map(|v| v.to_bits()));
         problem.hessian_into(&mut hess);
         let chol = &mut self.scratch.chol;
-        if !condensed_factor(&cond.g, &hess.qs, hess.r, &mut l_s, chol) {
+        if !condensed_factor(&cond.g, &hess.qs, [hess.r, hess.r0], &mut l_s, chol) {
             return Err(Error::NotPositiveDefinite {
                 axis: "longitudinal",
             });
         }
-        if !condensed_factor(&cond.g, &hess.qd, hess.r, &mut l_d, chol) {
+        if !condensed_factor(&cond.g, &hess.qd, [hess.r, hess.r0], &mut l_d, chol) {
             return Err(Error::NotPositiveDefinite { axis: "lateral" });
         }
         self.factor = Some(Factor {
@@ -768,6 +783,7 @@ impl Refiner {
                 samples,
                 dt,
                 mass,
+                continuity,
                 sigma2,
             },
             cond,
@@ -1016,7 +1032,7 @@ fn jerks(t: &Trajectory) -> (Vec<f64>, Vec<f64>) {
 fn condensed_factor(
     g: &Mat<f64>,
     q: &[f64],
-    r: f64,
+    [r, r0]: [f64; 2],
     h: &mut Mat<f64>,
     scratch: &mut Vec<std::mem::MaybeUninit<u8>>,
 ) -> bool {
@@ -1031,6 +1047,9 @@ fn condensed_factor(
             h[(j, i)] = v;
         }
         h[(j, j)] += r;
+    }
+    if n > 0 {
+        h[(0, 0)] += r0;
     }
     let req = cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default());
     // room for the request and its worst-case alignment padding

@@ -655,14 +655,13 @@ impl GoalRegion {
 /// `s_stop` (a destination, or the end of the mapped route), braking at
 /// most `decel` and, in the last metres, with the deceleration ramping
 /// down at most at `jerk`. Used as a cap on the speed a planner aims for:
-///
-/// $$ v_{cap}(s) = \min\Big(\sqrt{2 a_b \Delta},\; \big(\tfrac92 j \Delta^2\big)^{1/3}\Big),
-///    \qquad \Delta = \max(s_{stop} - s, 0), $$
-///
-/// the speed from which a constant deceleration `a_b` (`decel`) stops in
-/// Δ, and the speed from which a deceleration that falls linearly to 0 at
-/// rate `j` (`jerk`) does (`Δ = j t³/6`, `v = j t²/2`); the second keeps the
-/// final approach free of a deceleration step.
+/// the speed from which that braking stops in `Δ = max(s_stop − s, 0)`,
+/// [`SpeedUpProfile`]'s profile from rest run backwards from `s_stop`
+/// (`v_cap(s) = v_up(Δ)` with `v0 = 0`, `a_c = a_b`): a deceleration of
+/// `a_b` that falls linearly to 0 at rate `j` over the last `a_b/j`
+/// seconds, so the approach has no deceleration step and never brakes
+/// harder than `a_b`. (The earlier `min(√(2 a_b Δ), (4.5 j Δ²)^{1/3})`
+/// braked at up to `4/3 a_b` where the two branches met.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StopProfile {
     /// Arc length where the reference point must be at rest, m.
@@ -677,10 +676,7 @@ impl StopProfile {
     /// The speed cap `v_cap(s)` at arc length `s` (0 at and past `s_stop`).
     #[must_use]
     pub fn speed_cap(&self, s: f64) -> f64 {
-        let gap = (self.s_stop - s).max(0.0);
-        let brake = (2.0 * self.decel.max(0.0) * gap).sqrt();
-        let ramp = (4.5 * self.jerk.max(0.0) * gap * gap).cbrt();
-        brake.min(ramp)
+        jerk_limited_speed(0.0, self.decel, self.jerk, self.s_stop - s)
     }
 
     /// Nominal motion toward the speed `v_des` under the cap: from `(s0,
@@ -706,6 +702,57 @@ impl StopProfile {
         }
         (s.min(s0.max(self.s_stop)), v)
     }
+}
+
+/// The start-up counterpart of [`StopProfile`]: from speed `v0` at arc
+/// length `s0` the device speeds up with the acceleration growing at rate
+/// `jerk` from 0 to `accel` and then held there. Used as a cap on the pace
+/// a planner aims for while it is below it. With `t1 = a_c/j`,
+/// `Δ1 = v0 t1 + j t1³/6`, `v1 = v0 + j t1²/2` and `Δ = max(s − s0, 0)`:
+///
+/// $$ v_{up}(s) = \begin{cases} v_0 + \tfrac12 j t^2,\ \ v_0 t + \tfrac16 j t^3 = \Delta & \Delta \le \Delta_1 \\
+///    \sqrt{v_1^2 + 2 a_c (\Delta - \Delta_1)} & \Delta > \Delta_1 \end{cases} $$
+///
+/// the first branch by the cubic's one real root (Cardano). A start from
+/// rest is then free of an acceleration step and never above `a_c`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedUpProfile {
+    /// Arc length of the start, m.
+    pub s0: f64,
+    /// Speed at the start, m/s (negative read as 0).
+    pub v0: f64,
+    /// Acceleration `a_c > 0` of the speed-up, m/s².
+    pub accel: f64,
+    /// Jerk `j > 0` of its onset, m/s³.
+    pub jerk: f64,
+}
+
+impl SpeedUpProfile {
+    /// The speed cap `v_up(s)` at arc length `s` (`v0` at and before `s0`).
+    #[must_use]
+    pub fn speed_cap(&self, s: f64) -> f64 {
+        jerk_limited_speed(self.v0, self.accel, self.jerk, s - self.s0)
+    }
+}
+
+/// The speed reached over the distance `gap` (m; negative read as 0) from
+/// `v0` with the acceleration growing at `jerk` from 0 to `accel` and held
+/// there ([`SpeedUpProfile`]; run backwards, [`StopProfile`]).
+fn jerk_limited_speed(v0: f64, accel: f64, jerk: f64, gap: f64) -> f64 {
+    let gap = gap.max(0.0);
+    let v0 = v0.max(0.0);
+    let (a, j) = (accel.max(1e-9), jerk.max(1e-9));
+    let t1 = a / j;
+    let gap1 = v0 * t1 + j * t1 * t1 * t1 / 6.0;
+    if gap > gap1 {
+        let v1 = v0 + 0.5 * j * t1 * t1;
+        return (v1 * v1 + 2.0 * a * (gap - gap1)).sqrt();
+    }
+    // t³ + p t + q = 0 with p = 6 v0/j ≥ 0, q = −6Δ/j: one real root
+    let (p, q) = (6.0 * v0 / j, -6.0 * gap / j);
+    let r = (0.25 * q * q + p * p * p / 27.0).sqrt();
+    let t = ((-0.5 * q + r).cbrt() + (-0.5 * q - r).cbrt()).max(0.0);
+    v0 + 0.5 * j * t * t
 }
 
 /// Everything a planner sees of the environment.
@@ -754,10 +801,41 @@ mod tests {
     }
 
     proptest! {
+        /// Following the speed-up cap exactly from `v0` (integrated in
+        /// small steps) never accelerates faster than `accel`, nor does the
+        /// acceleration grow faster than `jerk` , and the cap
+        /// never falls.
+        #[test]
+        fn following_the_speed_up_cap_stays_within_both_limits(
+            v0 in 0.0f64..2.0, accel in 0.1f64..3.0, jerk in 0.2f64..4.0,
+        ) {
+            let p = SpeedUpProfile { s0: 3.0, v0, accel, jerk };
+            prop_assert!((p.speed_cap(3.0) - v0).abs() < 1e-12);
+            prop_assert!((p.speed_cap(-10.0) - v0).abs() < 1e-12);
+            let h = 1e-3;
+            let (mut s, mut v, mut a_prev) = (3.0, v0, 0.0);
+            for k in 0..20_000 {
+                // the speed the cap allows a step ahead at the present speed
+                let v_next = p.speed_cap(s + v.max(1e-6) * h).max(v);
+                let a = (v_next - v) / h;
+                prop_assert!(a <= accel * (1.0 + 1e-3) + 1e-6, "a {a} > {accel} at step {k}");
+                // (the first steps from rest are the explicit scheme's own start)
+                if k > 50 {
+                    prop_assert!((a - a_prev) / h <= jerk * 1.05 + 1e-3 || a <= a_prev,
+                        "jerk {} > {jerk} at step {k}", (a - a_prev) / h);
+                }
+                s += 0.5 * (v + v_next) * h;
+                v = v_next;
+                a_prev = a;
+            }
+            prop_assert!(p.speed_cap(s + 1.0) >= p.speed_cap(s));
+        }
+    }
+
+    proptest! {
         /// Following the cap exactly stops at `s_stop` within both limits:
         /// from the cap's speed at any gap, the deceleration needed never
-        /// exceeds `decel` (the cap is the slower of two profiles that each
-        /// stop in the gap), it is 0 past the stop, and it rises with the gap.
+        /// exceeds `decel`, it is 0 past the stop, and it rises with the gap.
         #[test]
         fn speed_cap_stops_within_the_deceleration(gap in 0.0_f64..50.0, more in 0.001_f64..5.0) {
             let p = stop();
@@ -765,6 +843,32 @@ mod tests {
             prop_assert!(v * v <= 2.0 * p.decel * gap + 1e-12);
             prop_assert!(p.speed_cap(p.s_stop - gap - more) >= v);
             prop_assert!(p.speed_cap(p.s_stop + more).abs() < 1e-300);
+        }
+
+        /// Driving the cap down to the stop (small time steps) never brakes
+        /// harder than `decel`, nor changes the deceleration faster than
+        /// `jerk` (the old two-branch cap braked at 4/3 `decel` where its
+        /// branches met).
+        #[test]
+        fn driving_the_stop_cap_brakes_within_both_limits(decel in 0.1f64..3.0, jerk in 0.2f64..4.0) {
+            let p = StopProfile { s_stop: 10.0, decel, jerk };
+            let h = 1e-3;
+            let (mut s, mut v, mut a_prev) = (0.0, p.speed_cap(0.0), None::<f64>);
+            for k in 0..200_000 {
+                if v < 1e-4 {
+                    break;
+                }
+                let v_next = p.speed_cap(s + v * h).min(v);
+                let a = (v_next - v) / h;
+                prop_assert!(a >= -decel * (1.0 + 1e-3) - 1e-6, "a {a} at step {k}");
+                if let (Some(prev), true) = (a_prev, k > 50) {
+                    prop_assert!(((a - prev) / h).abs() <= jerk * 1.05 + 1e-2, "jerk {} at step {k}", (a - prev) / h);
+                }
+                s += 0.5 * (v + v_next) * h;
+                v = v_next;
+                a_prev = Some(a);
+            }
+            prop_assert!(s <= 10.0 + 1e-6);
         }
 
         /// The nominal motion never passes the stop, never goes backwards
@@ -785,8 +889,13 @@ mod tests {
     #[test]
     fn speed_cap_matches_both_profiles() {
         let p = stop();
-        // far out the constant-deceleration branch: sqrt(2 * 0.5 * 4) = 2
-        assert!((p.speed_cap(6.0) - 2.0).abs() < 1e-12);
+        // far out the constant-deceleration branch, from where the last
+        // a_b/j = 0.5 s of ramped braking begin (Δ1 = j t1³/6, v1 = j t1²/2)
+        let (t1, j, a) = (0.5_f64, 1.0, 0.5);
+        let (gap1, v1) = (j * t1.powi(3) / 6.0, 0.5 * j * t1 * t1);
+        let want = (v1 * v1 + 2.0 * a * (4.0 - gap1)).sqrt();
+        assert!((p.speed_cap(6.0) - want).abs() < 1e-12);
+        assert!(p.speed_cap(6.0) < 2.0);
         // close in the jerk branch: (4.5 * 1 * 0.01^2)^(1/3)
         assert!((p.speed_cap(9.99) - (4.5e-4_f64).cbrt()).abs() < 1e-12);
         // a long enough run from rest ends at rest at the stop
