@@ -72,6 +72,9 @@ pub struct CycleRecord {
     pub status: PlanStatus,
     /// Whether the lateral motion was d(s).
     pub low_speed: bool,
+    /// Whether the proposed method fell back to its unrefined regulated
+    /// candidates ([`amble::Plan::fallback`]).
+    pub fallback: bool,
     /// Candidates sampled.
     pub candidates: usize,
     /// Feasible candidates.
@@ -288,6 +291,7 @@ fn cycle_record(
         wall_ms,
         status: plan.status,
         low_speed: plan.low_speed,
+        fallback: plan.fallback,
         candidates: plan.candidates.len(),
         feasible: plan.feasible,
         kinematic_feasible: plan.kinematic_feasible,

@@ -177,6 +177,22 @@ pub struct PlannerConfig {
     pub task: crate::task::TaskConfig,
     /// Slow-down on irregular surface, `v_des(β) = v_nom (1 − γ β)`.
     pub surface_gamma: f64,
+    /// Proposed method: while the device is below its pace, the momentum
+    /// objective's pace cue aims at a start-up ramp
+    /// ([`amble_world::SpeedUpProfile`] from the cycle's start, rising at
+    /// `min(pace_ramp · a_max, regulation.comfort_accel)` with a 1 s onset)
+    /// rather than at the pace itself. A share of `a_max` in `[0, 1]`; 0
+    /// switches it off. Default 0.6, chosen on the tuning set
+    /// (docs/FIDELITY.md): without it the walker started from rest at
+    /// 0.47 m/s² (`a_max` 0.5) and `jerk_long` p95 was 0.37 / 0.32 / 0.32
+    /// m/s³ on campus_walkway / corridor_pedestrians / junction_turn (the
+    /// baseline's 0.13); with 0.6 (0.3 m/s² for the walker) 0.175 m/s² and
+    /// 0.19 / 0.13 / 0.14; with 0.5 0.12 m/s² and 0.18 / 0.12 / 0.13 but
+    /// 8.3 s to 90 % of the pace on stop_in_goal (0.6: 6.5 s; the baseline
+    /// 4.8 s). The car's ramp is the 0.5 m/s² comfort cap: on the four
+    /// tuning T-junctions its `jerk_long` p95 fell from 0.48–0.52 to
+    /// 0.13–0.17 m/s³ (the baseline 1.1–1.2), every goal still reached.
+    pub pace_ramp: f64,
     /// Polish the winner with the constrained QP.
     pub polish: bool,
     /// Check every candidate (the default) or only until the cheapest
@@ -207,6 +223,7 @@ impl Default for PlannerConfig {
             interaction: crate::proposed::InteractionConfig::default(),
             task: crate::task::TaskConfig::default(),
             surface_gamma: 0.5,
+            pace_ramp: 0.6,
             polish: true,
             feasibility_mode: FeasibilityMode::All,
             threads: 1,
@@ -338,6 +355,9 @@ impl PlannerConfig {
         };
         if self.threads > MAX_THREADS {
             return bad("threads", self.threads as f64, "must be at most 256");
+        }
+        if !(self.pace_ramp.is_finite() && (0.0..=1.0).contains(&self.pace_ramp)) {
+            return bad("pace_ramp", self.pace_ramp, "must be in [0, 1]");
         }
         if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
             return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");

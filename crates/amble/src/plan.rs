@@ -194,6 +194,11 @@ pub struct Plan {
     pub polish: Option<PolishRecord>,
     /// Whether the lateral motion was sampled as d(s).
     pub low_speed: bool,
+    /// The proposed method found no feasible refined candidate and chose
+    /// among its regulated candidates as sampled, unrefined (the
+    /// regulation-only selection, `Planner::plan_into`); `candidates` then
+    /// describe that unrefined set. Always `false` for the baseline.
+    pub fallback: bool,
     /// Stage timing.
     pub timing: StageTiming,
 }
@@ -214,6 +219,7 @@ impl Default for Plan {
             r_ep: None,
             polish: None,
             low_speed: true,
+            fallback: false,
             timing: StageTiming::default(),
         }
     }

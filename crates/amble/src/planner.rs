@@ -635,6 +635,21 @@ impl Planner {
             timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
         }
 
+        // a refinement that leaves nothing feasible must not leave the
+        // device in emergency when its regulated set, as sampled, holds a
+        // feasible plan (a slower or sideways one): choose among those as
+        // the regulation-only method does
+        out.fallback = false;
+        if best.is_none() && cfg.method.refines() && !self.specs.is_empty() {
+            let t = Instant::now();
+            best = self
+                .unrefined_fallback(&start, mode, state, world, stop.as_ref(), hard_end)
+                .map(|i| (i, self.costs[i].total));
+            out.fallback = best.is_some();
+            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        }
+        let cfg = &self.config;
+
         // write the candidate records
         out.candidates.clear();
         out.candidates.reserve(self.capacity.max(self.batch.len()));
@@ -685,7 +700,7 @@ impl Planner {
                     out.r_ep = Some(self.r_ep.get(i).copied().unwrap_or(0.0));
                 }
                 write_row(&self.batch, i, state.t, &mut out.trajectory);
-                if cfg.method.refines() && cfg.polish {
+                if cfg.method.refines() && cfg.polish && !out.fallback {
                     let t = Instant::now();
                     out.polish = Some(self.momentum.polish(
                         &mut self.batch,
@@ -715,6 +730,62 @@ impl Planner {
         timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
         out.timing = timing;
         Ok(())
+    }
+
+    /// The regulated candidates of this cycle re-filled as sampled (no
+    /// refinement), converted, every check applied, and the cheapest
+    /// feasible one by the regulation-only cost (the peer's terms, the
+    /// prediction cost and `λ_ep R_ep`). Leaves that set in `batch`,
+    /// `report`, `costs` and `checked`; `None` when it has no feasible one
+    /// either.
+    fn unrefined_fallback(
+        &mut self,
+        start: &FrenetStart,
+        mode: LateralMode,
+        state: &PlanningState,
+        world: &World,
+        stop: Option<&amble_world::StopProfile>,
+        hard_end: f64,
+    ) -> Option<usize> {
+        let cfg = &self.config;
+        if amble_sampling::fill(
+            &mut self.batch,
+            cfg.sampling.grid(),
+            start,
+            &self.specs,
+            mode,
+        )
+        .is_err()
+        {
+            return None;
+        }
+        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
+        self.checker
+            .check(&self.batch, world, state.t, &mut self.report);
+        let n = self.batch.len();
+        self.checked.clear();
+        self.checked.resize(n, true);
+        let radius = self.device.bounding_radius();
+        self.costs.clear();
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..n {
+            if beyond(&self.batch, i, hard_end) {
+                mark_beyond(&mut self.report, i);
+            }
+            let pred = self.prediction.cost(&self.batch, i, radius);
+            let mut terms =
+                baseline_terms(&self.batch, i, state.desired_speed, stop, &cfg.cost, pred);
+            terms.endpoint_regulation = cfg.regulation.lambda_ep * self.r_ep[i];
+            terms.total += terms.endpoint_regulation;
+            self.costs.push(terms);
+            if self.report.per_candidate[i].is_empty()
+                && terms.total.is_finite()
+                && best.is_none_or(|(_, b)| terms.total < b)
+            {
+                best = Some((i, terms.total));
+            }
+        }
+        best.map(|(i, _)| i)
     }
 
     /// The baseline's lateral sampling range at `s`.

@@ -9,7 +9,7 @@ use amble_momentum::{
 };
 use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
-use amble_world::{StopProfile, World};
+use amble_world::{SpeedUpProfile, StopProfile, World};
 
 use crate::config::PlannerConfig;
 use crate::plan::{Plan, PlanStatus, PolishRecord, TrajectoryPoint};
@@ -94,6 +94,10 @@ pub(crate) fn uncertainty_weight(gap: f64, r0: f64, sigma_r: f64) -> f64 {
 /// `hypot` and `exp` for obstacles metres away.
 const RAMP_CUTOFF: f64 = 20.0;
 
+/// Time over which the start-up ramp's acceleration builds up to `a_c`, s
+/// ([`SpeedUpProfile::jerk`] `= a_c / RAMP_ONSET`).
+const RAMP_ONSET: f64 = 1.0;
+
 /// An obstacle seen in the Frenet frame at one grid step.
 #[derive(Debug, Clone, Copy)]
 struct FrenetObstacle {
@@ -125,6 +129,9 @@ struct WorldEnv<'a> {
     interaction: InteractionConfig,
     /// The task's stop (destination, route end): caps `v_des(s)`.
     stop: Option<StopProfile>,
+    /// The start-up ramp from the cycle's start: caps `v_des(s)`
+    /// ([`PlannerConfig::pace_ramp`]).
+    ramp: Option<SpeedUpProfile>,
     /// `1/σ_r` of the interaction ramp.
     inv_sigma_r: f64,
 }
@@ -146,6 +153,10 @@ impl Environment for WorldEnv<'_> {
     /// the cue brakes toward the stop rather than pushing past it.
     fn v_des(&self, s: f64) -> f64 {
         let pace = (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(self.s0))).max(0.0);
+        let pace = match &self.ramp {
+            Some(ramp) => pace.min(ramp.speed_cap(s)),
+            None => pace,
+        };
         match &self.stop {
             Some(stop) => pace.min(stop.speed_cap(s)),
             None => pace,
@@ -228,6 +239,8 @@ pub(crate) struct Proposed {
     /// Every term of `J` per candidate, from the last refinement.
     terms: Vec<amble_momentum::ObjectiveTerms>,
     v_nom: f64,
+    /// The start-up ramp of this cycle (`None`: off, or not refined yet).
+    ramp: Option<SpeedUpProfile>,
     /// The lateral origin is the reference path (`d = 0`), not the corridor
     /// centre: for the lattice ([`LateralOrigin`]) and the corridor cue alike.
     centre_on_reference: bool,
@@ -274,6 +287,7 @@ impl Proposed {
             shared_ok: false,
             terms: Vec::with_capacity(capacity),
             v_nom: 0.0,
+            ramp: None,
             extents: Vec::new(),
         })
     }
@@ -324,7 +338,20 @@ impl Proposed {
         // safety margin")
         self.extents.clear();
         self.extents.reserve(4 * world.obstacles.len());
+        let rear = start.s - device.bounding_radius();
         for o in &world.obstacles {
+            // one wholly behind the device and not gaining on it along the
+            // path cannot come to block the way ahead within the horizon
+            // (a slower car following in the lane must not hold the
+            // nominal motion in the next lane after an overtake)
+            if let Some(st) = o.state_at(t0) {
+                let e = path_extent(world, o, &st, start.s, clearance);
+                let tangent = world.reference.eval(e.s[0].max(0.0)).theta;
+                let along = st.velocity[0] * tangent.cos() + st.velocity[1] * tangent.sin();
+                if e.s[1] < rear && along <= start.s_d {
+                    continue;
+                }
+            }
             for i in 0..=3 {
                 let t = t0 + horizon * f64::from(i) / 3.0;
                 if let Some(st) = o.state_at(t) {
@@ -474,6 +501,16 @@ impl Proposed {
         if !shared {
             return;
         }
+        // the previous plan's jerk at t0, which the first jerk of every
+        // refined plan is kept close to (MomentumConfig::jerk_continuity)
+        if let Some(shared) = self.shared.as_mut() {
+            shared.set_previous_jerk(
+                previous
+                    .filter(|p| p.status == PlanStatus::Ok)
+                    .and_then(|p| p.sample_at(state.t))
+                    .map(|q| [q.s_ddd, q.d_ddd]),
+            );
+        }
         self.build_environment(
             state,
             world,
@@ -485,6 +522,15 @@ impl Proposed {
         );
         self.v_nom = state.desired_speed;
         self.s0 = start.s;
+        self.ramp = (cfg.pace_ramp > 0.0).then(|| {
+            let accel = (cfg.pace_ramp * device.limits.a_max).min(cfg.regulation.comfort_accel);
+            SpeedUpProfile {
+                s0: start.s,
+                v0: start.s_d,
+                accel,
+                jerk: accel / RAMP_ONSET,
+            }
+        });
         self.targets.clear();
         for c in 0..batch.len() {
             let own = TerminalTarget::from_row(batch, c, [0.0; 4]);
@@ -504,6 +550,7 @@ impl Proposed {
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
             stop: self.stop,
+            ramp: self.ramp,
         };
         let Some(shared) = self.shared.as_ref() else {
             return;
@@ -576,6 +623,7 @@ impl Proposed {
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
             stop: self.stop,
+            ramp: self.ramp,
         };
         let Some(target) = self.targets.get(c).copied() else {
             return record(name, "NoTarget", 0, false);
@@ -742,6 +790,95 @@ mod tests {
             }],
             motion: Motion::Static(Pose { x, y, theta }),
         }
+    }
+
+    /// `F_int` at step 0 of one agent at `(s, d)` moving at `v`, seen by a
+    /// device at `p` moving at `v_dev`, with the default configuration
+    /// except the longitudinal share (1, eq. (int_main) as written).
+    fn force(agent: [f64; 2], v: [f64; 2], p: [f64; 2], v_dev: [f64; 2]) -> [f64; 2] {
+        let world = straight_world(Vec::new());
+        let ic = InteractionConfig {
+            longitudinal_share: 1.0,
+            ..InteractionConfig::default()
+        };
+        let (radius, device_radius) = (0.3, 0.4);
+        let cutoff = ic.r0 + RAMP_CUTOFF * ic.sigma_r + radius + device_radius;
+        let obstacles = vec![vec![FrenetObstacle {
+            s: agent[0],
+            d: agent[1],
+            v,
+            cutoff2: cutoff * cutoff,
+            offset: radius + device_radius + ic.r0,
+        }]];
+        let env = WorldEnv {
+            world: &world,
+            s0: 0.0,
+            centre_on_reference: false,
+            centre_offset: 0.0,
+            v_nom: 1.0,
+            gamma: 0.0,
+            clearance: 0.5,
+            obstacles: &obstacles,
+            sigma2: &[],
+            interaction: ic,
+            stop: None,
+            ramp: None,
+            inv_sigma_r: 1.0 / ic.sigma_r,
+        };
+        env.interaction(0, p, v_dev)
+    }
+
+    /// Paper eq. (int_main)-(int_alpha): the force points from the agent
+    /// to the device, is bounded by ᾱ, vanishes past the cut-off, falls
+    /// with the gap and grows with the closing speed.
+    #[test]
+    fn interaction_force_points_away_is_bounded_and_grows_with_closing_speed() {
+        let alpha_max = InteractionConfig::default().alpha_max;
+        let norm = |f: [f64; 2]| f[0].hypot(f[1]);
+        // away from the agent: device ahead-left of it
+        let f = force([10.0, 0.0], [0.0, 0.0], [11.0, 0.5], [0.0, 0.0]);
+        assert!(f[0] > 0.0 && f[1] > 0.0, "{f:?}");
+        let cross = f[0] * 0.5 - f[1] * 1.0;
+        assert!(cross.abs() < 1e-12, "not along the separation: {f:?}");
+        // bounded by ᾱ, even at contact and closing fast
+        for gap in [0.0, 0.2, 0.5, 1.0] {
+            let f = force(
+                [10.0, 0.0],
+                [0.0, 0.0],
+                [10.0 - 0.001 - gap, 0.0],
+                [5.0, 0.0],
+            );
+            assert!(norm(f) <= alpha_max * (1.0 + 1e-12), "{gap}: {f:?}");
+        }
+        // zero past the cut-off (r0 + 20 σ_r + radii = 6.5 m)
+        let past = force([10.0, 0.0], [0.0, 0.0], [3.4, 0.0], [1.0, 0.0]);
+        assert!(past[0] == 0.0 && past[1] == 0.0, "{past:?}");
+        // falls with the distance
+        let mut last = f64::INFINITY;
+        for k in 0..30 {
+            let f = norm(force(
+                [10.0, 0.0],
+                [0.0, 0.0],
+                [8.9 - 0.1 * f64::from(k), 0.0],
+                [0.0, 0.0],
+            ));
+            assert!(f < last, "not falling at step {k}");
+            last = f;
+        }
+        // grows with the closing speed (below the bound), not with opening
+        let at = |v: f64| norm(force([10.0, 0.0], [0.0, 0.0], [7.5, 0.0], [v, 0.0]));
+        assert!(
+            at(0.5) > at(0.0) && at(1.0) > at(0.5),
+            "{} {} {}",
+            at(0.0),
+            at(0.5),
+            at(1.0)
+        );
+        assert!((at(-1.0) - at(0.0)).abs() < 1e-15);
+        // the agent's own motion counts the same way: an agent walking
+        // toward a standing device
+        let toward = norm(force([10.0, 0.0], [-1.0, 0.0], [7.5, 0.0], [0.0, 0.0]));
+        assert!((toward - at(1.0)).abs() < 1e-12);
     }
 
     #[test]
