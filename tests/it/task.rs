@@ -58,6 +58,23 @@ fn both_methods_reach_every_walkway_goal_and_stop_where_asked() {
     }
 }
 
+/// The paper's three low-speed T-junctions (the report set's car
+/// scenarios): both methods reach the goal with no collision and no
+/// emergency cycle (issue 12).
+#[test]
+fn both_methods_reach_the_goal_on_the_three_low_speed_t_junctions() {
+    for t in ["1_100", "1_36", "1_27"] {
+        let sc = scenario(&format!("commonroad/ZAM_Tjunction-{t}_T-1.xml"));
+        for method in METHODS {
+            let what = format!("{} {}", sc.name, method.name());
+            let r = run(&sc, method, &SimConfig::default());
+            assert_eq!(r.stop, StopReason::Goal, "{what}: {:?}", r.metrics.outcome);
+            assert!(!r.metrics.outcome.collision, "{what}");
+            assert_eq!(r.metrics.outcome.emergency_cycles, 0, "{what}");
+        }
+    }
+}
+
 /// The stop inside a 0.25 m goal circle is made within the walker's
 /// comfort limits: braking never beyond `a_max`, jerk never beyond
 /// `j_max`, at rest inside the circle, and the goal's centre not passed by
@@ -172,11 +189,22 @@ fn drive(
     task: &Task,
     steps: usize,
 ) -> (Vec<amble::Plan>, Vec<f64>) {
+    let (plans, points) = drive_points(planner, world, task, steps);
+    (plans, points.iter().map(|p| p.s).collect())
+}
+
+/// [`drive`], returning the executed states.
+fn drive_points(
+    planner: &mut Planner,
+    world: &World,
+    task: &Task,
+    steps: usize,
+) -> (Vec<amble::Plan>, Vec<amble::TrajectoryPoint>) {
     let mut p = planner
         .initial_point(&task.initial, task.t0, world)
         .expect("start on the path");
     let mut plans = Vec::new();
-    let mut executed = vec![p.s];
+    let mut executed = vec![p];
     let mut prev: Option<amble::Plan> = None;
     for k in 0..steps {
         let t = task.t0 + k as f64 * 0.1;
@@ -190,7 +218,7 @@ fn drive(
         let plan = planner.plan(&state, world, prev.as_ref()).expect("plans");
         p = plan.sample_at(t + 0.1).expect("a plan covers one step");
         p.t = t + 0.1;
-        executed.push(p.s);
+        executed.push(p);
         plans.push(plan.clone());
         prev = Some(plan);
     }
@@ -284,6 +312,35 @@ fn a_walker_leaves_rest_off_the_centre_line_with_a_heading_error() {
     }
 }
 
+/// No swerve without cause (issue 12): on a free straight walkway the
+/// proposed walker, started at rest 0.3 m off the centre line (the
+/// regulation's lateral target on a walkway is the corridor centre), comes
+/// within 2 cm of it and stays there, with no emergency.
+#[test]
+fn with_nothing_near_the_proposed_walker_settles_on_its_lateral_target_and_stays() {
+    let world = straight_walkway(40.0);
+    let device = amble::device::bundled_walker();
+    let mut t = task(&world, 2.0, 0.0, 0.0, survival(20.0));
+    t.initial.y = 0.3;
+    let mut planner = Planner::new(PlannerConfig::for_method(Method::Proposed), device).unwrap();
+    let (plans, points) = drive_points(&mut planner, &world, &t, 200);
+    assert!(plans.iter().all(|p| p.status == PlanStatus::Ok));
+    let target = world.corridor.centre(0.0);
+    let settled = points
+        .iter()
+        .position(|p| (p.d - target).abs() <= 0.02)
+        .expect("never within 2 cm of the corridor centre");
+    assert!(settled < 100, "settled only at step {settled}");
+    for p in &points[settled..] {
+        assert!(
+            (p.d - target).abs() <= 0.02,
+            "left the 2 cm band at t = {:.1}: d = {:.4}",
+            p.t,
+            p.d
+        );
+    }
+}
+
 /// A car at rest 0.4 m off its lane's centre with a 0.15 rad heading error
 /// leaves rest within 1 s with both methods (it straightens while moving).
 #[test]
@@ -313,8 +370,16 @@ fn a_car_leaves_rest_off_the_lane_centre_with_a_heading_error() {
 /// The proposed method accelerates from rest as promptly as the baseline
 /// (time to 90 % of the pace at most 1.2 × the baseline's) on a free
 /// walkway, and within the longitudinal comfort limit `a_max`.
+/// A start from rest is a ramp (issue 12): until it reaches 90 % of its
+/// pace the proposed method stays below 0.8 `a_max` with its longitudinal
+/// jerk below `j_max / 2`, and it gets there within 1.5 times the
+/// baseline's time. (The start-up ramp, `PlannerConfig::pace_ramp`, trades
+/// the baseline's prompter start, 4.8 s against 6.5 s on this walkway, for
+/// a longitudinal jerk p95 about half of what it was without the ramp; the
+/// bound was 1.2 before the ramp, when the proposed walker went straight to
+/// 0.47 m/s² of its 0.5.)
 #[test]
-fn the_proposed_method_leaves_rest_as_promptly_as_the_baseline() {
+fn the_proposed_method_leaves_rest_on_a_ramp_and_without_dawdling() {
     let sc = scenario("walkway/stop_in_goal.toml");
     let device = default_device(&sc);
     let target = 0.9 * device.desired_speed;
@@ -324,12 +389,25 @@ fn the_proposed_method_leaves_rest_as_promptly_as_the_baseline() {
     let (Some(tb), Some(tp)) = (tb, tp) else {
         panic!("time to 90 % of the pace: baseline {tb:?}, proposed {tp:?}");
     };
-    assert!(tp <= 1.2 * tb, "proposed {tp} s, baseline {tb} s");
-    assert!(
-        p.metrics.accel_long_peak <= device.limits.a_max + 1e-6,
-        "longitudinal acceleration peak {}",
-        p.metrics.accel_long_peak
-    );
+    assert!(tp <= 1.5 * tb, "proposed {tp} s, baseline {tb} s");
+    let j_max = device
+        .limits
+        .j_long_max
+        .expect("the walker has a jerk limit");
+    for e in p.executed.iter().take_while(|e| e.point.t <= tp) {
+        assert!(
+            e.point.s_dd <= 0.8 * device.limits.a_max,
+            "start-up acceleration {} at t = {}",
+            e.point.s_dd,
+            e.point.t
+        );
+        assert!(
+            e.point.s_ddd.abs() <= 0.5 * j_max,
+            "start-up jerk {} at t = {}",
+            e.point.s_ddd,
+            e.point.t
+        );
+    }
 }
 
 /// The stop-and-resume case: the walker has to give way to a pedestrian

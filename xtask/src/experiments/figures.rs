@@ -81,8 +81,11 @@ pub(crate) fn draw_all(
     let rel = |name: &str| format!("figures/{name}");
     for (si, e) in entries.iter().enumerate() {
         let name = format!("fig2_profiles_{}.svg", e.label);
-        profiles(&dir.join(&name), e, si, methods, runs)?;
+        profiles(&dir.join(&name), e, si, methods, runs, Axis::ArcLength)?;
         figs.profiles.push((si, rel(&name)));
+        let name = format!("person_view_{}.svg", e.label);
+        profiles(&dir.join(&name), e, si, methods, runs, Axis::Time)?;
+        figs.person.push((si, rel(&name)));
     }
     let name = "fig3_jerk_boxplots.svg";
     boxplots(&dir.join(name), entries, methods, runs)?;
@@ -110,18 +113,37 @@ pub(crate) fn draw_all(
     Ok(figs)
 }
 
-/// Fig. 2: v, a, s⃛, d⃛ along s, one panel each.
+/// The abscissa of [`profiles`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axis {
+    /// Arc length s (Fig. 2).
+    ArcLength,
+    /// Time t: what the person holding the device feels, when (issue 12).
+    Time,
+}
+
+/// Fig. 2: v, a, s⃛, d⃛ along s, one panel each; with [`Axis::Time`] the
+/// same over time, the person's view.
 fn profiles(
     path: &Path,
     e: &Entry,
     si: usize,
     methods: &[Method],
     runs: &HashMap<(usize, Method), RunData>,
+    axis: Axis,
 ) -> Result<()> {
     let root = SVGBackend::new(path, (1000, 1100)).into_drawing_area();
     root.fill(&WHITE)?;
+    let (title, x_desc, x_of): (&str, &str, fn(&super::TrajRow) -> f64) = match axis {
+        Axis::ArcLength => ("executed profiles along s", "arc length s (m)", |r| r.s),
+        Axis::Time => (
+            "the person's view: speed, acceleration and jerk over time",
+            "time t (s)",
+            |r| r.t,
+        ),
+    };
     let root = root.titled(
-        &format!("{} {}: executed profiles along s", e.label, e.scenario.name),
+        &format!("{} {}: {title}", e.label, e.scenario.name),
         (FONT, CAPTION + 2),
     )?;
     let panels = root.split_evenly((4, 1));
@@ -136,7 +158,7 @@ fn profiles(
         .iter()
         .filter_map(|&m| runs.get(&(si, m)).map(|d| (m, d)))
         .collect();
-    let xr = range_of(data.iter().flat_map(|(_, d)| d.traj.iter().map(|r| r.s)));
+    let xr = range_of(data.iter().flat_map(|(_, d)| d.traj.iter().map(x_of)));
     for (k, (desc, get)) in quantities.iter().enumerate() {
         let yr = pad(
             range_of(data.iter().flat_map(|(_, d)| d.traj.iter().map(get))),
@@ -149,7 +171,7 @@ fn profiles(
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
         chart
             .configure_mesh()
-            .x_desc("arc length s (m)")
+            .x_desc(x_desc)
             .y_desc(*desc)
             .y_label_formatter(&tick)
             .axis_desc_style((FONT, DESC))
@@ -160,7 +182,7 @@ fn profiles(
             let c = colour(*m);
             chart
                 .draw_series(LineSeries::new(
-                    d.traj.iter().map(|r| (r.s, get(r))),
+                    d.traj.iter().map(|r| (x_of(r), get(r))),
                     c.stroke_width(2),
                 ))?
                 .label(format!("{} ({})", m.name(), short(m.name())))

@@ -18,6 +18,7 @@
 mod figures;
 mod outcome;
 mod report;
+mod sets;
 mod shard;
 mod summary;
 
@@ -39,10 +40,15 @@ use summary::{BatchTiming, Failure, FileEntry, Source, Stage, Summary};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// CommonRoad XML / walkway TOML files or folders of them; default: the
-    /// three low-speed CommonRoad T-junctions (vehicle) and the bundled
-    /// walkways (walker).
+    /// set `--set` names in `scenarios/sets.toml`.
     #[arg(long, num_args = 1..)]
     scenarios: Vec<PathBuf>,
+    /// Which set of `scenarios/sets.toml` to run when `--scenarios` is not
+    /// given: `report` (the paper's three low-speed T-junctions with the
+    /// car, walkways no default was tuned on) or `tuning` (the scenarios
+    /// defaults are chosen on).
+    #[arg(long, value_enum, default_value = "report")]
+    set: sets::Which,
     /// Comma-separated methods: baseline, proposed, regulation_only, momentum_only.
     #[arg(long, value_delimiter = ',', default_value = "baseline,proposed")]
     methods: Vec<String>,
@@ -80,6 +86,13 @@ pub struct Args {
     /// from the workspace root), e.g. `docs/CORPUS.md`.
     #[arg(long)]
     table: Option<PathBuf>,
+    /// Also rewrite the README's generated blocks (the claims table and
+    /// Table I, between their `<!-- experiments:… -->` markers) and
+    /// `docs/figures/fig6a_feasible_ratio.svg` from this run: how the
+    /// README's experiment tables are made (`cargo xtask experiments --peer
+    /// ../shared/baseline/peer.json --docs`).
+    #[arg(long)]
+    docs: bool,
 }
 
 /// Command-line arguments of `cargo xtask report`.
@@ -106,13 +119,6 @@ pub struct ReportArgs {
     #[arg(long)]
     table: Option<PathBuf>,
 }
-
-/// The default scenario set of issue 5.
-const DEFAULT_COMMONROAD: [&str; 3] = [
-    "scenarios/commonroad/ZAM_Tjunction-1_100_T-1.xml",
-    "scenarios/commonroad/ZAM_Tjunction-1_36_T-1.xml",
-    "scenarios/commonroad/ZAM_Tjunction-1_27_T-1.xml",
-];
 
 /// One candidate's endpoint in a kept cycle.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
@@ -221,6 +227,8 @@ struct ReportOptions {
     peer: Option<Peer>,
     figures: bool,
     table: Option<PathBuf>,
+    /// Rewrite the README's generated blocks and its Fig. 6a copy.
+    docs: bool,
     /// The command line, for the report and the table page.
     command: String,
 }
@@ -260,7 +268,7 @@ pub fn run(args: &Args) -> Result<()> {
         .as_deref()
         .map(|p| load_peer(p, args.replan))
         .transpose()?;
-    let all = scenario_files(&args.scenarios)?;
+    let all = scenario_files(&args.scenarios, args.set)?;
     let total = all.len();
     let mine: Vec<(usize, PathBuf)> = all
         .into_iter()
@@ -308,6 +316,7 @@ pub fn run(args: &Args) -> Result<()> {
             peer,
             figures: !args.no_figures,
             table: args.table.as_deref().map(from_root),
+            docs: args.docs,
             command: command_line(),
         },
     )?;
@@ -347,6 +356,7 @@ pub fn report(args: &ReportArgs) -> Result<()> {
             peer,
             figures: !args.no_figures,
             table: args.table.as_deref().map(from_root),
+            docs: false,
             command: command_line(),
         },
     )?;
@@ -385,13 +395,11 @@ fn parse_methods(names: &[String]) -> Result<Vec<Method>> {
 }
 
 /// Scenario files given on the command line (folders expanded, sorted), or
-/// the default set.
-fn scenario_files(given: &[PathBuf]) -> Result<Vec<PathBuf>> {
+/// the set `which` of `scenarios/sets.toml`.
+fn scenario_files(given: &[PathBuf], which: sets::Which) -> Result<Vec<PathBuf>> {
     let root = crate::root();
     if given.is_empty() {
-        let mut files: Vec<PathBuf> = DEFAULT_COMMONROAD.iter().map(|p| root.join(p)).collect();
-        files.extend(files_in(&root.join("scenarios/walkway"))?);
-        return Ok(files);
+        return Ok(sets::Sets::load(&root)?.get(which).to_vec());
     }
     let mut files = Vec::new();
     for g in given {
@@ -881,11 +889,57 @@ fn write_report(
             .with_context(|| format!("writing {}", t.display()))?;
         println!("wrote {}", t.display());
     }
+    if opts.docs {
+        write_docs(&input, out)?;
+    }
     Ok(Written {
         path: p,
         finished: runs.len(),
         failures: summary.failures.len(),
     })
+}
+
+/// Replaces the text between `<!-- experiments:NAME -->` and
+/// `<!-- /experiments:NAME -->` in `text` with `body`.
+fn replace_block(text: &str, name: &str, body: &str) -> Result<String> {
+    let (open, close) = (
+        format!("<!-- experiments:{name} -->"),
+        format!("<!-- /experiments:{name} -->"),
+    );
+    let (Some(a), Some(b)) = (text.find(&open), text.find(&close)) else {
+        bail!("README.md has no {open} … {close} block");
+    };
+    if b < a {
+        bail!("README.md: {close} comes before {open}");
+    }
+    Ok(format!(
+        "{}{open}\n{}\n{}",
+        &text[..a],
+        body.trim_end(),
+        &text[b..]
+    ))
+}
+
+/// `--docs`: the README's claims table and Table I, and the copy of Fig. 6a
+/// under `docs/figures/`, from this report.
+fn write_docs(input: &report::Input, out: &Path) -> Result<()> {
+    let root = crate::root();
+    let readme = root.join("README.md");
+    let mut text = std::fs::read_to_string(&readme)
+        .with_context(|| format!("reading {}", readme.display()))?;
+    if let Some(claims) = report::claims(input) {
+        text = replace_block(&text, "claims", &claims)?;
+    }
+    text = replace_block(&text, "table1", &report::table_one(input))?;
+    std::fs::write(&readme, text).with_context(|| format!("writing {}", readme.display()))?;
+    let fig = out.join("figures/fig6a_feasible_ratio.svg");
+    if fig.is_file() {
+        let to = root.join("docs/figures/fig6a_feasible_ratio.svg");
+        std::fs::copy(&fig, &to)
+            .with_context(|| format!("copying {} to {}", fig.display(), to.display()))?;
+    }
+    println!("wrote the generated blocks of {}", readme.display());
+    Ok(())
 }
 
 /// The part of a `cycles.jsonl` line the report reads.

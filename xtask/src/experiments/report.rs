@@ -45,6 +45,8 @@ pub(crate) struct PeerInput {
 pub(crate) struct Figures {
     /// Fig. 2: profiles along s, per scenario index.
     pub profiles: Vec<(usize, String)>,
+    /// The person's view: the same profiles over time, per scenario index.
+    pub person: Vec<(usize, String)>,
     /// Fig. 3: jerk boxplots.
     pub boxplot: Option<String>,
     /// Fig. 4: trajectory clusters, per scenario index.
@@ -380,11 +382,52 @@ fn image(out: &mut String, alt: &str, path: &str) {
     let _ = writeln!(out, "![{alt}]({path})\n");
 }
 
+/// Which scenarios tuned the defaults (`scenarios/sets.toml`), and which
+/// of this report's scenarios are among them.
+fn tuning_note(md: &mut String, input: &Input) {
+    let Ok(sets) = super::sets::Sets::load(&crate::root()) else {
+        let _ = writeln!(
+            md,
+            "The tuning set could not be read ({}).\n",
+            super::sets::SETS
+        );
+        return;
+    };
+    let tuning = sets.tuning_names();
+    let here: Vec<&str> = input
+        .scenarios
+        .iter()
+        .filter(|s| {
+            tuning.iter().any(|t| {
+                *t == s.name
+                    || s.file.ends_with(&format!("{t}.xml"))
+                    || s.file.ends_with(&format!("{t}.toml"))
+            })
+        })
+        .map(|s| s.name.as_str())
+        .collect();
+    let _ = writeln!(
+        md,
+        "Defaults were chosen on the tuning set of `{}`: {}. {}\n",
+        super::sets::SETS,
+        tuning.join(", "),
+        if here.is_empty() {
+            "No scenario of this report is in it.".to_string()
+        } else {
+            format!(
+                "Scenarios of this report in the tuning set: {}.",
+                here.join(", ")
+            )
+        }
+    );
+}
+
 /// The whole report.
 pub(crate) fn build(input: &Input) -> String {
     let mut md = String::new();
     let reference = input.reference();
     let _ = writeln!(md, "# Experiments\n");
+    tuning_note(&mut md, input);
     let b = &input.batch;
     let _ = writeln!(
         md,
@@ -464,11 +507,105 @@ pub(crate) fn build(input: &Input) -> String {
     let _ = writeln!(md, "{t}");
     failures(input, &mut md);
 
+    if let Some(t) = claims(input) {
+        let _ = writeln!(
+            md,
+            "## The claims, proposed against baseline\n\nPer scenario, whether each claim of \
+             issue 12 holds for the proposed method (P) against the baseline (B), with both \
+             figures (P / B): jerk p95 not higher (longitudinal, lateral), acceleration peak not \
+             higher, boundary jerk jump at most half, endpoint nearest-neighbour std lower, \
+             feasible share not lower, goal reached with no collision (both methods).\n\n{t}"
+        );
+    }
     experiment1(input, &mut md);
     experiment2(input, &mut md);
     experiment3(input, &mut md);
     outcomes(input, &mut md);
     md
+}
+
+/// The claims table of issue 12 (`None` without both the baseline and the
+/// proposed method): one row per scenario, a last row counting where each
+/// claim holds.
+pub(crate) fn claims(input: &Input) -> Option<String> {
+    let has = |m: &str| input.methods.iter().any(|x| x == m);
+    if !(has("baseline") && has("proposed")) {
+        return None;
+    }
+    // (column, pointer, holds(p, b))
+    type Holds = fn(f64, f64) -> bool;
+    let not_higher: Holds = |p, b| p <= b + 1e-9;
+    let cols: [(&str, &str, Holds, usize); 6] = [
+        ("jerk_long p95", "/jerk_long/p95", not_higher, 3),
+        ("jerk_lat p95", "/jerk_lat/p95", not_higher, 3),
+        ("accel peak", "/accel_peak", not_higher, 3),
+        (
+            "jerk jump ≤ ½",
+            "/boundary_jump/jerk_jump_mean",
+            |p, b| p <= 0.5 * b + 1e-12,
+            4,
+        ),
+        ("NN std lower", "/endpoint_nn/std", |p, b| p < b, 4),
+        (
+            "feasible not lower",
+            "/feasibility/feasible_ratio",
+            |p, b| p >= b - 1e-12,
+            3,
+        ),
+    ];
+    let mut head: Vec<String> = vec!["Scenario".into()];
+    head.extend(cols.iter().map(|c| c.0.to_string()));
+    head.push("goal, no collision".into());
+    let mut t = table_head(&head, 1);
+    let mut held = [0usize; 7];
+    let mut rows = 0;
+    for (si, sc) in input.scenarios.iter().enumerate() {
+        let mut cells = vec![format!("{} {}", sc.label, sc.name)];
+        for (k, (_, ptr, holds, dec)) in cols.iter().enumerate() {
+            let (p, b) = (
+                input.getm("proposed", si, ptr),
+                input.getm("baseline", si, ptr),
+            );
+            cells.push(match (p, b) {
+                (Some(p), Some(b)) => {
+                    let ok = holds(p, b);
+                    held[k] += usize::from(ok);
+                    format!(
+                        "{} {} / {}",
+                        if ok { "✓" } else { "✗" },
+                        num(p, *dec),
+                        num(b, *dec)
+                    )
+                }
+                _ => "—".into(),
+            });
+        }
+        let ok = |m: &str| {
+            input.value(&Col::Method(m.into()), si, "/outcome/goal_reached")
+                == Some(&Value::Bool(true))
+                && input.value(&Col::Method(m.into()), si, "/outcome/collision")
+                    == Some(&Value::Bool(false))
+        };
+        let both = ok("proposed") && ok("baseline");
+        held[6] += usize::from(both);
+        cells.push(format!(
+            "{} P {} / B {}",
+            if both { "✓" } else { "✗" },
+            if ok("proposed") { "yes" } else { "no" },
+            if ok("baseline") { "yes" } else { "no" }
+        ));
+        t.push_str(&table_row(&cells));
+        rows += 1;
+    }
+    let mut last = vec!["holds on".to_string()];
+    last.extend(held.iter().map(|h| format!("{h} of {rows}")));
+    t.push_str(&table_row(&last));
+    Some(t)
+}
+
+/// Table I of the report (sampled endpoints), for the README.
+pub(crate) fn table_one(input: &Input) -> String {
+    nn_table(input, "/endpoint_nn", false)
 }
 
 /// The failures table: files that did not load, runs that stopped with an
@@ -603,6 +740,24 @@ fn experiment1(input: &Input, md: &mut String) {
     }
     if let Some(p) = &input.figures.boxplot {
         image(md, "Fig. 3: boxplots of |s⃛| and |d⃛|", p);
+    }
+    if !input.figures.person.is_empty() {
+        let _ = writeln!(
+            md,
+            "### The person's view\n\nSpeed, acceleration and the two jerks of the executed \
+             trajectory over time, both methods in one figure per scenario: where each method \
+             jolts the person holding the device, and when.\n"
+        );
+    }
+    for (si, p) in &input.figures.person {
+        image(
+            md,
+            &format!(
+                "The person's view ({}): speed, acceleration and jerk over time",
+                input.scenarios[*si].label
+            ),
+            p,
+        );
     }
 }
 

@@ -45,6 +45,16 @@ fn every_obstacle_leaves_room_for_the_walker() {
                 Motion::Trajectory(t) => t.iter().map(|s| s.pose).collect(),
             };
             for pose in poses {
+                // a pedestrian crossing the walkway blocks it while it
+                // crosses (the walker gives way, crossing_near); the room
+                // is owed by obstacles that stand or walk along it
+                let along = w
+                    .reference
+                    .eval(w.reference.project(pose.x, pose.y, None).s)
+                    .theta;
+                if !o.is_static() && (pose.theta - along).cos().abs() < 0.5 {
+                    continue;
+                }
                 let pts: Vec<[f64; 2]> = o
                     .shapes
                     .iter()
