@@ -421,7 +421,7 @@ fn corridor(c: &Check, p: &PathRaw, len: f64) -> Result<Corridor> {
             "left + right width must be > 0",
         ));
     }
-    let (mut s, mut right, mut left) = (vec![0.0], vec![-right0], vec![left0]);
+    let (mut s, mut right, mut left) = (vec![0.0], vec![right0], vec![left0]);
     for (i, w) in p.widths.iter().enumerate() {
         let f = |name: &str| format!("path.widths[{i}].{name}");
         let w = w.get_ref();
@@ -438,19 +438,17 @@ fn corridor(c: &Check, p: &PathRaw, len: f64) -> Result<Corridor> {
             ));
         }
         if si == 0.0 {
-            (right[0], left[0]) = (-r, l);
+            (right[0], left[0]) = (r, l);
         } else {
             s.push(si);
-            right.push(-r);
+            right.push(r);
             left.push(l);
         }
     }
-    Corridor::new(s, right, left)
-        .map(|c| c.with_end(len))
-        .map_err(|cause| Error::Corridor {
-            file: c.file.to_owned(),
-            cause,
-        })
+    amble_world::corridor_from_widths(s, left, right, len).map_err(|cause| Error::Corridor {
+        file: c.file.to_owned(),
+        cause,
+    })
 }
 
 fn static_obstacle(

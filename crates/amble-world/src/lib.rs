@@ -1,10 +1,18 @@
 //! The planning world as plain data: reference path, corridor, obstacles and
 //! their motion, surface irregularity `β(s)`, and the task (start, goal).
 //!
-//! Loaders (`amble-scenario`) build these; planners and checkers read them.
+//! Loaders (`amble-scenario`) build these, a device through the validated
+//! [`WorldBuilder`]; planners and checkers read them.
 //! Nothing here does I/O.
 
 use amble_path::{CartesianState, ReferencePath};
+
+mod builder;
+
+pub use builder::{
+    AgentMotion, BuildError, BuildResult, MAX_COORD, TrackedAgent, Widths, WorldBuilder,
+    corridor_from_widths, goal_region,
+};
 
 /// A pose in the plane: position (m) and heading (rad).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
