@@ -25,6 +25,7 @@ mod cost;
 mod plan;
 mod planner;
 mod proposed;
+mod session;
 pub mod task;
 
 pub use amble_device as device;
@@ -45,13 +46,15 @@ pub use plan::{
 };
 pub use planner::{PlanError, Planner, PlannerError, PlanningState};
 pub use proposed::InteractionConfig;
+pub use session::{CycleReport, Measurement, Reinit, Session, SessionError, StartMode, Tolerance};
 
 /// The handful of names most users need.
 pub mod prelude {
     pub use crate::{
-        Method, Plan, PlanStatus, Planner, PlannerConfig, PlanningState, TrajectoryPoint,
+        Measurement, Method, Plan, PlanStatus, Planner, PlannerConfig, PlanningState, Session,
+        StartMode, TrajectoryPoint,
     };
     pub use amble_device::DeviceModel;
     pub use amble_path::{CartesianState, FrenetState};
-    pub use amble_world::{Task, World};
+    pub use amble_world::{Task, TrackedAgent, World, WorldBuilder};
 }
