@@ -239,8 +239,8 @@ pub enum ConfigError {
     Invalid {
         /// The file (or `<default>`).
         path: String,
-        /// Field path.
-        field: &'static str,
+        /// The field's dotted name (`regulation.rho`, `regulation.horizons[2]`).
+        field: String,
         /// Its value.
         value: f64,
         /// What is required.
@@ -323,15 +323,19 @@ impl PlannerConfig {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// Checks the planner-level values.
+    /// Checks every field: the planner-level values here, then each
+    /// section's own checks, the divisors and the size of a cycle
+    /// (`config_check.rs`). Called by [`Planner::new`](crate::Planner::new)
+    /// and by the TOML readers.
     ///
     /// # Errors
-    /// [`ConfigError::Invalid`] naming the field.
+    /// [`ConfigError::Invalid`] naming the first bad field by its dotted
+    /// name.
     pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
-        let bad = |field, value, reason| {
+        let bad = |field: &str, value, reason| {
             Err(ConfigError::Invalid {
                 path: source.to_string(),
-                field,
+                field: field.to_string(),
                 value,
                 reason,
             })
@@ -368,7 +372,7 @@ impl PlannerConfig {
         {
             return bad("lateral.min", min, "need finite min < max");
         }
-        Ok(())
+        crate::config_check::sections(self, source)
     }
 
     /// A stable 64-bit FNV-1a hash of the configuration's JSON form (hex),

@@ -21,6 +21,8 @@
 //! ```
 
 mod config;
+mod config_check;
+pub mod config_doc;
 mod cost;
 mod plan;
 mod planner;
@@ -41,6 +43,7 @@ pub use config::{
     ConfigError, CostWeights, FeasibilityMode, LateralRange, MAX_THREADS, Method, PlannerConfig,
     PredictionConfig,
 };
+pub use config_check::{MAX_CANDIDATES, MAX_STEPS};
 pub use plan::{
     CandidateRecord, CostTerms, Plan, PlanStatus, PolishRecord, StageTiming, TrajectoryPoint,
 };
