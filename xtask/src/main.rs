@@ -1,4 +1,4 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | config | ci`.
 
 mod bench;
 mod experiments;
@@ -70,6 +70,18 @@ enum Command {
     Report(experiments::ReportArgs),
     /// Criterion benches and the cycle-time sweep into bench.json (docs/PERFORMANCE.md).
     Bench(bench::Args),
+    /// Print a planner configuration as TOML with every field's unit and meaning (configs/default.toml).
+    Config {
+        /// The default configuration (`PlannerConfig::default()`).
+        #[arg(long, conflicts_with = "config", required_unless_present = "config")]
+        defaults: bool,
+        /// A configuration file, checked and printed in full with its defaults filled in.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Write to this file instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run what CI runs (.ci/run).
     Ci,
 }
@@ -98,6 +110,11 @@ fn main() -> ExitCode {
         Command::Experiments(args) => experiments::run(&args),
         Command::Report(args) => experiments::report(&args),
         Command::Bench(args) => bench::run(&args, &root()),
+        Command::Config {
+            defaults: _,
+            config,
+            out,
+        } => print_config(config.as_deref(), out.as_deref()),
         Command::Ci => ci(),
     };
     match result {
@@ -265,6 +282,20 @@ fn demo(quick: bool, out: &Path) -> Result<()> {
         }
     }
     println!("results under {}", out.display());
+    Ok(())
+}
+
+/// `cargo xtask config`: the documented TOML of the defaults or of a file.
+fn print_config(config: Option<&Path>, out: Option<&Path>) -> Result<()> {
+    let cfg = match config {
+        Some(p) => PlannerConfig::from_file(p)?,
+        None => PlannerConfig::default(),
+    };
+    let text = amble::config_doc::documented_toml(&cfg);
+    match out {
+        Some(p) => std::fs::write(p, text).with_context(|| format!("writing {}", p.display()))?,
+        None => print!("{text}"),
+    }
     Ok(())
 }
 

@@ -9,9 +9,16 @@ use crate::config::{ConfigError, PlannerConfig};
 pub const MAX_STEPS: f64 = 2000.0;
 
 /// Most candidates of one cycle ([`PlannerConfig::max_candidates`]): the
-/// planner reserves every per-candidate buffer to it, so more would not fit
-/// in memory (density level 7 of the baseline is 1.3 million).
-pub const MAX_CANDIDATES: usize = 500_000;
+/// planner reserves every per-candidate buffer to it (about 5 kB per
+/// candidate at the default 31 samples), so 10⁵ is about 0.5 GB. The
+/// baseline's density level 5 (87 120) fits, level 6 (338 000) does not.
+pub const MAX_CANDIDATES: usize = 100_000;
+
+/// Most passes of the refinement and of the polish, and iterations of one
+/// polish QP: beyond them a cycle takes seconds, and the defaults are 2, 1
+/// and 100.
+const MAX_PASSES: usize = 20;
+const MAX_POLISH_ITER: u32 = 10_000;
 
 fn invalid(source: &str, field: String, value: f64, reason: &'static str) -> ConfigError {
     ConfigError::Invalid {
@@ -42,6 +49,13 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
             "sampling.horizon".into(),
             cfg.sampling.horizon,
             "at most 2000 steps of sampling.dt",
+        );
+    }
+    if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+        return bad(
+            "sampling.horizon".into(),
+            cfg.sampling.horizon,
+            "must be a whole number of sampling.dt steps (the grid would round it)",
         );
     }
     if let Err(e) = cfg.feasibility.validate() {
@@ -93,6 +107,21 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
             _ => bad("momentum".into(), f64::NAN, "invalid"),
         };
     }
+    for (field, value) in [
+        ("momentum.passes", cfg.momentum.passes),
+        ("momentum.polish_passes", cfg.momentum.polish_passes),
+    ] {
+        if value > MAX_PASSES {
+            return bad(field.into(), value as f64, "must be at most 20");
+        }
+    }
+    if cfg.momentum.polish_max_iter > MAX_POLISH_ITER {
+        return bad(
+            "momentum.polish_max_iter".into(),
+            f64::from(cfg.momentum.polish_max_iter),
+            "must be at most 10000",
+        );
+    }
     let candidates = cfg.max_candidates();
     if candidates > MAX_CANDIDATES {
         let field = if cfg.method.regulates() {
@@ -103,7 +132,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
         return bad(
             field.into(),
             candidates as f64,
-            "a cycle of more than 500 000 candidates (the value is the count)",
+            "a cycle of more than 100 000 candidates (the value is the count)",
         );
     }
     if !(cfg.prediction.sigma0.is_finite() && cfg.prediction.sigma0 > 0.0) {
@@ -194,11 +223,20 @@ mod tests {
         c.sampling.dt = 1e-4;
         assert_eq!(field_of(&c), "sampling.horizon");
         let mut c = PlannerConfig::default();
+        c.sampling.dt = 0.24;
+        assert_eq!(field_of(&c), "sampling.horizon");
+        let mut c = PlannerConfig::default();
         c.feasibility.collision_substeps = 0;
         assert_eq!(field_of(&c), "feasibility.collision_substeps");
         let mut c = PlannerConfig::for_method(crate::Method::Baseline);
-        c.sampling.level = 7;
+        c.sampling.level = 6;
         assert_eq!(field_of(&c), "sampling.level");
+        let mut c = PlannerConfig::for_method(crate::Method::Baseline);
+        c.sampling.level = 5;
+        c.validate("t").unwrap();
+        let mut c = PlannerConfig::default();
+        c.momentum.passes = 21;
+        assert_eq!(field_of(&c), "momentum.passes");
         let mut c = PlannerConfig::default();
         c.interaction.longitudinal_share = -0.1;
         assert_eq!(field_of(&c), "interaction.longitudinal_share");

@@ -40,7 +40,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ("sampling.dt", "s; step of the common time grid (> 0)"),
     (
         "sampling.horizon",
-        "s; planning horizon H (>= dt; N = H/dt steps, at most 2000)",
+        "s; planning horizon H (a whole number N = H/dt of steps, 1 to 2000)",
     ),
     ("sampling.t_min", "s; shortest terminal time (<= horizon)"),
     (
@@ -49,7 +49,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ),
     (
         "sampling.level",
-        "count; density level, the peer's numbering: 0, 1, 2, 3, 4 -> 48, 180, 800, 3564, 12716 baseline candidates (<= 8, and at most 500 000 candidates)",
+        "count; density level, the peer's numbering: 0, 1, 2, 3, 4 -> 48, 180, 800, 3564, 12716 baseline candidates (<= 8, and at most 100 000 candidates: level 5)",
     ),
     (
         "sampling.d_min",
@@ -178,7 +178,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ),
     (
         "regulation.n_s",
-        "count; lattice points along s per horizon (odd)",
+        "count; lattice points along s per horizon (odd; horizons x n_s x n_d at most 100 000)",
     ),
     (
         "regulation.n_d",
@@ -267,7 +267,7 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ),
     (
         "momentum.passes",
-        "count; passes of the batched refinement, each relinearised at the previous iterate (>= 1)",
+        "count; passes of the batched refinement, each relinearised at the previous iterate (1..=20)",
     ),
     (
         "momentum.relinearise_best",
@@ -275,11 +275,11 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ),
     (
         "momentum.polish_passes",
-        "count; QP solves of the polish (>= 1)",
+        "count; QP solves of the polish (1..=20)",
     ),
     (
         "momentum.polish_max_iter",
-        "count; iteration cap of each polish QP (>= 1)",
+        "count; iteration cap of each polish QP (1..=10000)",
     ),
     (
         "momentum.low_speed_lateral",
@@ -397,7 +397,7 @@ pub fn documented_toml(config: &PlannerConfig) -> String {
         } else {
             out.push('\n');
         }
-        let _ = writeln!(out, "# {doc}");
+        wrap_comment(&mut out, doc);
         match values.get(*name) {
             Some(v) => {
                 let _ = writeln!(out, "{key} = {v}");
@@ -412,6 +412,24 @@ pub fn documented_toml(config: &PlannerConfig) -> String {
         }
     }
     out
+}
+
+/// `doc` as `# ` comment lines of at most 78 characters (a word longer
+/// than a line stays whole).
+fn wrap_comment(out: &mut String, doc: &str) {
+    const WIDTH: usize = 78;
+    let mut line = String::from("#");
+    for word in doc.split_whitespace() {
+        if line.len() > 1 && line.chars().count() + 1 + word.chars().count() > WIDTH {
+            out.push_str(&line);
+            out.push('\n');
+            line = String::from("#");
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    out.push_str(&line);
+    out.push('\n');
 }
 
 #[cfg(test)]
@@ -448,6 +466,10 @@ mod tests {
         assert_eq!(PlannerConfig::from_toml_str(&text, "x").unwrap(), c);
         let text = documented_toml(&PlannerConfig::default());
         assert!(text.contains("# t_step = 0.3   (unset by default)"));
+        assert!(
+            text.lines()
+                .all(|l| !l.starts_with('#') || l.chars().count() <= 78)
+        );
         assert_eq!(
             PlannerConfig::from_toml_str(&text, "x").unwrap(),
             PlannerConfig::default()
