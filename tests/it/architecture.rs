@@ -205,3 +205,38 @@ fn every_crate_folder_is_its_package_and_documented() {
         }
     }
 }
+
+#[test]
+fn the_facade_without_default_features_has_no_scenario_loaders() {
+    // issue 14: `default-features = false` leaves out amble-scenario and
+    // its XML parser (TOML stays: configurations and device profiles);
+    // `.ci/run` builds and lints that configuration
+    let tree = |features: &[&str]| {
+        let out = Command::new(env!("CARGO"))
+            .args(["tree", "-p", "amble", "-e", "normal", "--prefix", "none"])
+            .args(["--offline", "--manifest-path"])
+            .arg(root().join("Cargo.toml"))
+            .args(features)
+            .output()
+            .expect("run cargo tree");
+        assert!(
+            out.status.success(),
+            "cargo tree failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+            .collect::<BTreeSet<String>>()
+    };
+    let bare = tree(&["--no-default-features"]);
+    for absent in ["amble-scenario", "roxmltree"] {
+        assert!(!bare.contains(absent), "{absent} without default features");
+    }
+    assert!(
+        bare.contains("toml") && bare.contains("amble-world"),
+        "{bare:?}"
+    );
+    let full = tree(&[]);
+    assert!(full.contains("amble-scenario") && full.contains("roxmltree"));
+}
