@@ -169,7 +169,17 @@ pub struct CycleReport<'a> {
 }
 
 /// A planner that keeps its previous plan and chooses each cycle's start
-/// state itself (see the [module docs](self)).
+/// state itself.
+///
+/// The closed loop of `amble-eval` plans each cycle from the previous
+/// plan's sample at the cycle's time (ALGORITHM.md §0: "state ξ0 (measured
+/// or previous plan at t0)"), which keeps position, velocity and
+/// acceleration continuous across replans. A session does the same while
+/// the measured state lies within the [`Tolerance`] of that sample
+/// ([`StartMode::Continued`]); past it, on a new reference path, or outside
+/// the plan's span the plan no longer describes the device, and the cycle
+/// starts from the measurement, projected onto the path, without a previous
+/// plan, as a first cycle does ([`StartMode::Reinitialised`]).
 #[derive(Debug)]
 pub struct Session {
     planner: Planner,
