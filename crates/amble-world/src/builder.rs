@@ -220,7 +220,7 @@ impl TrackedAgent {
 enum StaticShape {
     Circle { center: [f64; 2], radius: f64 },
     Box { pose: Pose, length: f64, width: f64 },
-    Polygon { points: Vec<[f64; 2]> },
+    Polygon { pose: Pose, points: Vec<[f64; 2]> },
 }
 
 /// Builds a [`World`] from a device's live data, checking every value.
@@ -335,9 +335,16 @@ impl WorldBuilder {
 
     /// A static simple polygon, vertices in order, world frame (m).
     #[must_use]
-    pub fn static_polygon(mut self, label: &str, points: Vec<[f64; 2]>) -> Self {
+    pub fn static_polygon(self, label: &str, points: Vec<[f64; 2]>) -> Self {
+        self.static_polygon_at(label, Pose::default(), points)
+    }
+
+    /// A static simple polygon whose vertices (in order, m) are given in
+    /// the frame of `pose` (a shape from a map, placed where it stands).
+    #[must_use]
+    pub fn static_polygon_at(mut self, label: &str, pose: Pose, points: Vec<[f64; 2]>) -> Self {
         self.shapes
-            .push((label.to_owned(), StaticShape::Polygon { points }));
+            .push((label.to_owned(), StaticShape::Polygon { pose, points }));
         self
     }
 
@@ -737,7 +744,9 @@ fn static_obstacle(
                 },
             )
         }
-        StaticShape::Polygon { points } => {
+        StaticShape::Polygon { pose, points } => {
+            let xy = point(&f("pose"), [pose.x, pose.y])?;
+            let theta = finite(&f("pose.theta"), pose.theta)?;
             let pts = points
                 .iter()
                 .enumerate()
@@ -755,7 +764,14 @@ fn static_obstacle(
                     reason: "the polygon's area is zero",
                 });
             }
-            (Shape::Polygon { points: pts }, Pose::default())
+            (
+                Shape::Polygon { points: pts },
+                Pose {
+                    x: xy[0],
+                    y: xy[1],
+                    theta,
+                },
+            )
         }
     };
     Ok(Obstacle {
@@ -987,6 +1003,40 @@ mod tests {
         let st = ped.state_at(4.0).unwrap();
         assert!((st.pose.x - 14.0).abs() < 1e-9 && (st.velocity[0] + 1.0).abs() < 1e-9);
         assert!((w.surface.beta(3.0) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_polygon_at_a_pose_is_placed_there() {
+        let square = vec![[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
+        let pose = Pose {
+            x: 6.0,
+            y: 1.0,
+            theta: std::f64::consts::FRAC_PI_4,
+        };
+        let w = line()
+            .static_polygon_at("kiosk", pose, square.clone())
+            .static_polygon("slab", square)
+            .build()
+            .unwrap();
+        let Motion::Static(p) = w.obstacles[0].motion else {
+            panic!("static");
+        };
+        assert_eq!(p, pose);
+        // the corner (0.5, 0.5), turned by 45°, lies straight above the centre, √2/2 away
+        let corner = p.apply([0.5, 0.5]);
+        assert!(
+            (corner[0] - 6.0).abs() < 1e-12 && (corner[1] - (1.0 + 0.5_f64.sqrt())).abs() < 1e-12
+        );
+        assert!(matches!(w.obstacles[1].motion, Motion::Static(q) if q == Pose::default()));
+        let bad = Pose {
+            theta: f64::NAN,
+            ..pose
+        };
+        let e = line()
+            .static_polygon_at("kiosk", bad, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+            .build()
+            .unwrap_err();
+        assert_eq!(field_of(&e), "static_shapes[0].pose.theta");
     }
 
     #[test]
