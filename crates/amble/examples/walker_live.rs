@@ -2,9 +2,9 @@
 //! scenario file: the world is rebuilt each cycle from "perception" (a
 //! polyline path with its widths, a bollard, two tracked pedestrians with a
 //! covariance) through `WorldBuilder`, and a `Session` keeps the previous
-//! plan. The device follows each plan for one cycle; its odometry is the
-//! true state plus seeded Gaussian noise, and once a bump pushes it 0.3 m
-//! sideways, past the session's tracking tolerance.
+//! plan. The device moves as each plan does for one cycle; its odometry is
+//! the true state plus seeded Gaussian noise, and once a bump pushes it
+//! 0.3 m sideways, past the session's tracking tolerance.
 //!
 //! ```sh
 //! cargo run --release -p amble --no-default-features --example walker_live
@@ -161,8 +161,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             wall_ms.last().copied().unwrap_or(0.0),
             mode_name(report.mode),
         );
-        // the device follows the plan for one cycle
-        truth = plan.sample_at(t + dt).unwrap_or(truth);
+        // the device follows the plan for one cycle: it moves as the plan
+        // does from t to t + dt (from its true state, which differs from a
+        // re-initialised plan's start by the odometry's noise)
+        if let (Some(p0), Some(p1)) = (plan.sample_at(t), plan.sample_at(t + dt)) {
+            truth.x += p1.x - p0.x;
+            truth.y += p1.y - p0.y;
+            truth.theta += amble::path::wrap_angle(p1.theta - p0.theta);
+            (truth.kappa, truth.v, truth.a) = (p1.kappa, p1.v, p1.a);
+        }
         if step == 120 {
             // a bump pushes the walker sideways
             let (sn, cs) = truth.theta.sin_cos();
