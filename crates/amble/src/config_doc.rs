@@ -25,6 +25,10 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
         "1; slow-down on irregular surface, v_des(beta) = v_nom (1 - gamma beta), in [0, 1]",
     ),
     (
+        "pace_ramp",
+        "share of a_max in [0, 1]; below its pace the proposed method's pace cue aims at a start-up ramp rising at min(pace_ramp a_max, regulation.comfort_accel) with a 1 s onset; 0 = off",
+    ),
+    (
         "polish",
         "bool; polish the proposed method's winner with the constrained QP",
     ),
@@ -236,6 +240,10 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     (
         "momentum.lambda_j",
         "s^4 (x mass); jerk regulariser on |u|^2 (> 0: keeps the Hessian positive definite)",
+    ),
+    (
+        "momentum.jerk_continuity",
+        "s^4 per kg (as lambda_j); jerk continuity across replans, dt w_c m |u_0 - u_0,prev|^2 with the previous plan's jerk at t0 (the boundary jerk jump); 0 = off",
     ),
     (
         "momentum.lambda_u",
