@@ -5,6 +5,7 @@
 mod architecture;
 mod closed_loop;
 mod common;
+mod crowd;
 mod fuzz_corpus;
 mod golden;
 mod inspect;

@@ -11,7 +11,7 @@ mod sim;
 mod write;
 
 pub use metrics::Metrics;
-pub use sim::{CycleRecord, ExecutedStep, RunResult, SimConfig, StopReason, run};
+pub use sim::{AT_REST_SPEED, CycleRecord, ExecutedStep, RunResult, SimConfig, StopReason, run};
 
 /// What can go wrong running a scenario.
 #[derive(Debug, thiserror::Error)]

@@ -243,6 +243,17 @@ pub struct Outcome {
     /// on the road, inside the corridor, with no collision). An added key.
     #[serde(default)]
     pub goal_kind: amble::world::GoalKind,
+    /// The device's speed was below 0.05 m/s
+    /// ([`AT_REST_SPEED`](crate::AT_REST_SPEED)) at the moment of
+    /// contact: something ran into a device standing (nearly) still.
+    /// `false` without a collision. A collision at rest is still a
+    /// collision (`collision` is `true`). An added key.
+    #[serde(default)]
+    pub collision_at_rest: bool,
+    /// Id of the obstacle touched at the first contact (the scenario file's
+    /// obstacle id); `null` without a collision. An added key.
+    #[serde(default)]
+    pub collision_obstacle: Option<i64>,
 }
 
 /// An obstacle of the scenario file left out of the world

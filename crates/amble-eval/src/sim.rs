@@ -57,7 +57,14 @@ pub struct ExecutedStep {
     pub point: TrajectoryPoint,
     /// Footprint–obstacle distance at this state, m (∞ without obstacles).
     pub clearance: f64,
+    /// Id of the obstacle nearest the footprint at this state (the one
+    /// touched at a collision); `None` without obstacles.
+    pub nearest_obstacle: Option<i64>,
 }
+
+/// Speed below which a collision counts as one at rest
+/// (`outcome.collision_at_rest`), m/s.
+pub const AT_REST_SPEED: f64 = 0.05;
 
 /// One planning cycle's record (a line of `cycles.jsonl`).
 #[derive(Debug, Clone, Serialize)]
@@ -170,11 +177,13 @@ pub fn run(
     let mut gaps = ConsistencyAcc::default();
     for step in 0..=total_steps {
         let t = task.t0 + step as f64 * dt;
-        let clearance = planner.clearance(world, &state, t);
+        let nearest = planner.nearest_obstacle(world, &state, t);
+        let clearance = nearest.distance;
         executed.push(ExecutedStep {
             step,
             point: state,
             clearance,
+            nearest_obstacle: nearest.id,
         });
         if clearance <= 0.0 {
             stop = StopReason::Collision;
@@ -438,6 +447,8 @@ fn compute_metrics(
         .iter()
         .map(|e| e.clearance)
         .fold(f64::INFINITY, f64::min);
+    // the first contact: the device's speed and the obstacle touched there
+    let contact = executed.iter().find(|e| e.clearance <= 0.0);
     Metrics {
         scenario: scenario.name.clone(),
         method: planner.config().method.name().to_string(),
@@ -459,6 +470,8 @@ fn compute_metrics(
             },
             mean_speed: mean(&speeds),
             goal_kind: scenario.task.goal.kind,
+            collision_at_rest: contact.is_some_and(|e| e.point.v.abs() < AT_REST_SPEED),
+            collision_obstacle: contact.and_then(|e| e.nearest_obstacle),
         },
         jerk_long: AbsStats::of(&jl),
         jerk_lat: AbsStats::of(&jt),

@@ -636,13 +636,39 @@ impl Default for CollisionWorld {
 /// no area. Allocates; meant for metrics, not for the hot loop.
 #[must_use]
 pub fn clearance(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> f64 {
+    nearest_obstacle(world, footprint, pose, t).distance
+}
+
+/// The result of [`nearest_obstacle`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nearest {
+    /// Footprint–obstacle distance `c` of [`clearance`], m.
+    pub distance: f64,
+    /// Id ([`Obstacle::id`]) of the obstacle at that distance (the first in
+    /// the world's order among equals, so the one touched first when
+    /// several touch); `None` when no obstacle is present or the footprint
+    /// has no area.
+    pub id: Option<i64>,
+}
+
+/// [`clearance`] together with the obstacle that sets it: at a collision
+/// (`distance` 0) the obstacle the device touches. Allocates; meant for
+/// metrics, not for the hot loop.
+#[must_use]
+pub fn nearest_obstacle(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> Nearest {
     let pts: Vec<Vector> = footprint.iter().map(|p| Vector::new(p[0], p[1])).collect();
     let Some(polygon) = ConvexPolygon::from_convex_hull(&pts) else {
-        return f64::NAN;
+        return Nearest {
+            distance: f64::NAN,
+            id: None,
+        };
     };
     let fp_pose = to_pose(&pose);
     let mut parts = Vec::new();
-    let mut best = f64::INFINITY;
+    let mut best = Nearest {
+        distance: f64::INFINITY,
+        id: None,
+    };
     for o in &world.obstacles {
         let Some(state) = o.state_at(t) else {
             continue;
@@ -655,7 +681,12 @@ pub fn clearance(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> f
         for part in &parts {
             let d = distance(&fp_pose, &polygon, &(body * part.local), part.shape.shape())
                 .map_or(0.0, |r| r.distance);
-            best = best.min(d);
+            if d < best.distance {
+                best = Nearest {
+                    distance: d,
+                    id: Some(o.id),
+                };
+            }
         }
     }
     best

@@ -77,7 +77,7 @@ mod error;
 mod reason;
 
 pub use checker::{Checker, FeasibilityReport, S_D_MIN, TOL};
-pub use collision::{CollisionWorld, Footprint, Region, clearance};
+pub use collision::{CollisionWorld, Footprint, Nearest, Region, clearance, nearest_obstacle};
 pub use config::{Checks, FeasibilityConfig, PEER_REASONS};
 pub use error::{Error, Result};
 pub use reason::{Reason, ReasonSet};

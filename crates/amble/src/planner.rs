@@ -320,6 +320,28 @@ impl Planner {
         crate::task::stop_at(task)
     }
 
+    /// Footprint–obstacle distance at a state and the obstacle that sets
+    /// it ([`amble_feasibility::nearest_obstacle`]; the obstacle touched
+    /// at a collision).
+    #[must_use]
+    pub fn nearest_obstacle(
+        &self,
+        world: &World,
+        p: &TrajectoryPoint,
+        t: f64,
+    ) -> amble_feasibility::Nearest {
+        amble_feasibility::nearest_obstacle(
+            world,
+            &self.device.footprint,
+            amble_world::Pose {
+                x: p.x,
+                y: p.y,
+                theta: p.theta,
+            },
+            t,
+        )
+    }
+
     /// Footprint–obstacle distance at a state (m; ∞ without obstacles).
     #[must_use]
     pub fn clearance(&self, world: &World, p: &TrajectoryPoint, t: f64) -> f64 {

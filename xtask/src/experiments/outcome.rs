@@ -40,6 +40,9 @@ impl Row {
 const GOAL: &str = "goal reached";
 const SURVIVED: &str = "survived";
 const COLLISION: &str = "collision";
+/// A collision with the device below 0.05 m/s (`outcome.collision_at_rest`):
+/// something ran into it. Counted apart from collisions in motion.
+const COLLISION_AT_REST: &str = "collision at rest";
 const TIME_OUT: &str = "time-out";
 
 /// What a finished run gives the table.
@@ -77,9 +80,19 @@ pub(crate) fn classify(
     };
     let time = number("/outcome/time_s");
     if flag("/outcome/collision") {
+        let with = m
+            .pointer("/outcome/collision_obstacle")
+            .and_then(Value::as_i64)
+            .map_or(String::new(), |id| format!(" with obstacle {id}"));
+        if flag("/outcome/collision_at_rest") {
+            return (
+                COLLISION_AT_REST,
+                format!("collision at rest{with} after {time:.1} s{emergencies}"),
+            );
+        }
         return (
             COLLISION,
-            format!("collision after {time:.1} s{emergencies}"),
+            format!("collision{with} after {time:.1} s{emergencies}"),
         );
     }
     if flag("/outcome/goal_reached") {
@@ -384,6 +397,22 @@ mod tests {
             (
                 COLLISION,
                 "collision after 4.3 s; 23 emergency cycles".into()
+            )
+        );
+        // the two kinds apart, each naming the obstacle
+        let mut m = metrics(false, true, 0, 40);
+        m["outcome"]["collision_obstacle"] = 7.into();
+        m["outcome"]["collision_at_rest"] = false.into();
+        assert_eq!(
+            classify_of(&m, &t, None),
+            (COLLISION, "collision with obstacle 7 after 4.3 s".into())
+        );
+        m["outcome"]["collision_at_rest"] = true.into();
+        assert_eq!(
+            classify_of(&m, &t, None),
+            (
+                COLLISION_AT_REST,
+                "collision at rest with obstacle 7 after 4.3 s".into()
             )
         );
         let (o, r) = classify_of(&metrics(false, false, 1, 100), &t, None);

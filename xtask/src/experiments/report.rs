@@ -1040,6 +1040,8 @@ fn experiment3(input: &Input, md: &mut String) {
         ));
     }
     let mut failures = Vec::new();
+    // collisions in motion, at rest (`outcome.collision_at_rest`)
+    let mut collisions = [0usize; 2];
     for si in 0..input.scenarios.len() {
         for m in &input.methods {
             let col = Col::Method(m.clone());
@@ -1049,6 +1051,13 @@ fn experiment3(input: &Input, md: &mut String) {
             let coll = input
                 .value(&col, si, "/outcome/collision")
                 .and_then(Value::as_bool);
+            let at_rest = input
+                .value(&col, si, "/outcome/collision_at_rest")
+                .and_then(Value::as_bool)
+                == Some(true);
+            if coll == Some(true) {
+                collisions[usize::from(at_rest)] += 1;
+            }
             if goal == Some(false) || coll == Some(true) {
                 failures.push(format!(
                     "{} / {}{}{}",
@@ -1059,14 +1068,21 @@ fn experiment3(input: &Input, md: &mut String) {
                     } else {
                         ""
                     },
-                    if coll == Some(true) {
-                        ", collision"
-                    } else {
-                        ""
+                    match (coll == Some(true), at_rest) {
+                        (true, true) => ", collision at rest",
+                        (true, false) => ", collision",
+                        _ => "",
                     }
                 ));
             }
         }
+    }
+    if collisions.iter().any(|&n| n > 0) {
+        let _ = writeln!(
+            r,
+            "- Collisions: {} in motion, {} at rest (device below 0.05 m/s: something ran into it).",
+            collisions[0], collisions[1]
+        );
     }
     if failures.is_empty() {
         let _ = writeln!(r, "- Every run reached its goal without a collision.");
@@ -1310,5 +1326,20 @@ mod tests {
         assert!(md.contains(
             "proposed is mixed on the median longitudinal jerk: lower on 1 of 2 scenarios, higher on 1"
         ));
+    }
+
+    #[test]
+    fn collisions_at_rest_are_counted_apart() {
+        let mut input = input();
+        assert!(!build(&input).contains("- Collisions:"));
+        for (key, at_rest) in [((0, "baseline"), false), ((1, "proposed"), true)] {
+            let m = input.metrics.get_mut(&(key.0, key.1.to_string())).unwrap();
+            m["outcome"]["collision"] = true.into();
+            m["outcome"]["collision_at_rest"] = at_rest.into();
+        }
+        let md = build(&input);
+        assert!(md.contains("- Collisions: 1 in motion, 1 at rest"), "{md}");
+        assert!(md.contains("S1 / baseline, collision;"), "{md}");
+        assert!(md.contains("S2 / proposed, collision at rest"), "{md}");
     }
 }
