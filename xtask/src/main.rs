@@ -1,6 +1,7 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | crowd | ci`.
 
 mod bench;
+mod crowd;
 mod experiments;
 mod inspect;
 
@@ -70,6 +71,8 @@ enum Command {
     Report(experiments::ReportArgs),
     /// Criterion benches and the cycle-time sweep into bench.json (docs/PERFORMANCE.md).
     Bench(bench::Args),
+    /// Write a crowd walkway (8 m x 60 m plaza, N pedestrians) from a seed.
+    Crowd(crowd::Args),
     /// Run what CI runs (.ci/run).
     Ci,
 }
@@ -98,6 +101,7 @@ fn main() -> ExitCode {
         Command::Experiments(args) => experiments::run(&args),
         Command::Report(args) => experiments::report(&args),
         Command::Bench(args) => bench::run(&args, &root()),
+        Command::Crowd(args) => crowd::run(&args),
         Command::Ci => ci(),
     };
     match result {
