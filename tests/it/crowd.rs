@@ -105,3 +105,186 @@ fn no_collision_writes_false_and_null() {
     assert_eq!(json["outcome"]["collision_at_rest"], false);
     assert!(json["outcome"]["collision_obstacle"].is_null());
 }
+
+/// The agents' broad phase changes no plan where the culled agents could
+/// not matter: the 10-pedestrian crowd with 40 more pedestrians walking
+/// 20–60 m beside the plaza gives the same trajectory, cycle by cycle and
+/// bit for bit, for both methods.
+#[test]
+fn far_agents_change_no_plan() {
+    let sc = crate::common::scenario("walkway/crowd/crowd_10.toml");
+    let mut crowded = sc.clone();
+    let template = sc.world.obstacles[0].clone();
+    for i in 0..40 {
+        let mut o = template.clone();
+        o.id = 100 + i;
+        let offset = 20.0 + f64::from(u8::try_from(i).expect("small"));
+        if let amble::world::Motion::Trajectory(states) = &mut o.motion {
+            for p in states {
+                p.pose.y += if i % 2 == 0 { offset } else { -offset };
+            }
+        }
+        crowded.world.obstacles.push(o);
+    }
+    let sim = SimConfig {
+        replan_every: 1,
+        max_steps: Some(60),
+    };
+    for method in [Method::Baseline, Method::Proposed] {
+        let a = run(&sc, method, &sim);
+        let b = run(&crowded, method, &sim);
+        assert_eq!(a.executed.len(), b.executed.len(), "{}", method.name());
+        for (p, q) in a.executed.iter().zip(&b.executed) {
+            let bits = |e: &amble_eval::ExecutedStep| {
+                [
+                    e.point.x,
+                    e.point.y,
+                    e.point.v,
+                    e.point.s_ddd,
+                    e.point.d_ddd,
+                ]
+                .map(f64::to_bits)
+            };
+            assert_eq!(bits(p), bits(q), "{} step {}", method.name(), p.step);
+        }
+    }
+}
+
+/// Re-checks a returned plan from scratch: its Frenet columns put into a
+/// one-row batch, converted to Cartesian again, and every check of a fresh
+/// checker with the planner's settings run on it.
+fn recheck(
+    planner: &amble::Planner,
+    world: &amble::world::World,
+    plan: &amble::Plan,
+) -> amble::feasibility::ReasonSet {
+    use amble::sampling::{CandidateBatch, CandidateMeta, LateralMode};
+    let tr = &plan.trajectory;
+    let n = tr.len();
+    let mut b = CandidateBatch {
+        dt: planner.config().sampling.dt,
+        mode: Some(if plan.low_speed {
+            LateralMode::LowSpeed
+        } else {
+            LateralMode::HighSpeed
+        }),
+        ..CandidateBatch::default()
+    };
+    b.resize(1, n);
+    let last = tr.last().expect("a plan has points");
+    b.meta.push(CandidateMeta {
+        t_end: last.t - plan.t0,
+        s_end: last.s,
+        s_d_end: last.s_d,
+        s_dd_end: last.s_dd,
+        d_end: last.d,
+        valid_samples: n,
+        index: [0; 3],
+    });
+    for (k, p) in tr.iter().enumerate() {
+        b.s[k] = p.s;
+        b.s_d[k] = p.s_d;
+        b.s_dd[k] = p.s_dd;
+        b.s_ddd[k] = p.s_ddd;
+        b.d[k] = p.d;
+        b.d_d[k] = p.d_d;
+        b.d_dd[k] = p.d_dd;
+        b.d_ddd[k] = p.d_ddd;
+        b.d_p[k] = p.d_p;
+        b.d_pp[k] = p.d_pp;
+    }
+    amble::sampling::to_cartesian(&mut b, &world.reference);
+    let mut checker =
+        amble::feasibility::Checker::new(planner.config().feasibility, planner.device())
+            .expect("checker");
+    let mut report = amble::feasibility::FeasibilityReport::default();
+    checker.check(&b, world, plan.t0, &mut report);
+    report.per_candidate[0]
+}
+
+/// Under a time budget small enough to cut the cycle, every returned plan
+/// passes every feasibility check again (from scratch) or is the emergency
+/// stop; with a budget no cycle reaches, the plans are those of the
+/// unbudgeted cheapest-first cycle.
+#[test]
+fn every_plan_under_a_time_budget_is_feasible_or_the_emergency_stop() {
+    let sc = crate::common::scenario("walkway/crowd/crowd_25.toml");
+    let sim = SimConfig {
+        replan_every: 1,
+        max_steps: Some(60),
+    };
+    let (mut ok, mut cut, mut emergency) = (0, 0, 0);
+    for method in [Method::Baseline, Method::Proposed] {
+        // 1 µs cuts every cycle; 3 ms some of them on this machine
+        for budget in [1e-6, 3e-3] {
+            let mut cfg = amble::PlannerConfig::for_method(method);
+            cfg.time_budget = Some(budget);
+            let mut planner =
+                amble::Planner::new(cfg, amble::device::bundled_walker()).expect("planner");
+            let r = amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("runs");
+            for plan in &r.plans {
+                cut += usize::from(plan.budget_cut);
+                match plan.status {
+                    amble::PlanStatus::Ok => {
+                        ok += 1;
+                        let i = plan.selected.expect("an Ok plan has a winner");
+                        assert!(plan.candidates[i].checked && plan.candidates[i].failed.is_empty());
+                        let failed = recheck(&planner, &sc.world, plan);
+                        assert!(
+                            failed.is_empty(),
+                            "{} budget {budget}: t = {} fails {failed:?}",
+                            method.name(),
+                            plan.t0
+                        );
+                    }
+                    amble::PlanStatus::Emergency => {
+                        emergency += 1;
+                        assert_eq!(plan.selected, None);
+                        // a stop: never faster than where it starts
+                        let v0 = plan.trajectory[0].s_d;
+                        assert!(plan.trajectory.iter().all(|p| p.s_d <= v0.max(0.0) + 0.2));
+                    }
+                }
+            }
+            if budget < 1e-3 {
+                assert!(r.plans.iter().all(|p| p.budget_cut), "{}", method.name());
+            }
+        }
+    }
+    assert!(
+        ok > 0 && cut > 0 && emergency > 0,
+        "ok {ok} cut {cut} emergency {emergency}"
+    );
+}
+
+#[test]
+fn a_budget_no_cycle_reaches_selects_as_cheapest_first() {
+    let sc = crate::common::scenario("walkway/crowd/crowd_10.toml");
+    let sim = SimConfig {
+        replan_every: 1,
+        max_steps: Some(40),
+    };
+    for method in [Method::Baseline, Method::Proposed] {
+        let mut plain = amble::PlannerConfig::for_method(method);
+        plain.feasibility_mode = amble::FeasibilityMode::CheapestFirst;
+        let mut budgeted = amble::PlannerConfig::for_method(method);
+        budgeted.time_budget = Some(60.0);
+        let mut runs = [plain, budgeted].map(|cfg| {
+            let mut planner =
+                amble::Planner::new(cfg, amble::device::bundled_walker()).expect("planner");
+            amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("runs")
+        });
+        let [a, b] = &mut runs;
+        assert!(b.plans.iter().all(|p| !p.budget_cut));
+        for (p, q) in a.plans.iter().zip(&b.plans) {
+            assert_eq!(p.selected, q.selected, "{} t = {}", method.name(), p.t0);
+            let bits = |pl: &amble::Plan| {
+                pl.trajectory
+                    .iter()
+                    .map(|x| [x.x, x.y, x.v].map(f64::to_bits))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(p), bits(q), "{} t = {}", method.name(), p.t0);
+        }
+    }
+}

@@ -56,12 +56,13 @@ fn check(files: &[PathBuf]) {
     }
 }
 
-/// Files of `scenarios/<dir>` that are neither scenarios nor Markdown.
+/// Files of `scenarios/<dir>` that are neither scenarios nor Markdown
+/// (sub-folders are checked on their own).
 fn strays(dir: &str, ext: &str) -> Vec<PathBuf> {
     std::fs::read_dir(root().join("scenarios").join(dir))
         .expect("read scenario folder")
         .map(|e| e.expect("entry").path())
-        .filter(|p| !p.extension().is_some_and(|x| x == ext || x == "md"))
+        .filter(|p| !p.is_dir() && !p.extension().is_some_and(|x| x == ext || x == "md"))
         .collect()
 }
 
@@ -88,4 +89,9 @@ fn every_walkway_file_loads_with_a_summary() {
     assert!(files.len() >= 3, "bundled walkway files: {files:?}");
     assert_eq!(strays("walkway", "toml"), Vec::<PathBuf>::new());
     check(&files);
+    // the crowds (written by `cargo xtask crowd`)
+    let crowds = scenario_files("walkway/crowd", "toml");
+    assert_eq!(crowds.len(), 3, "{crowds:?}");
+    assert_eq!(strays("walkway/crowd", "toml"), Vec::<PathBuf>::new());
+    check(&crowds);
 }

@@ -31,7 +31,20 @@ pub struct Args {
     /// Skip the criterion benches (the sweep only).
     #[arg(long)]
     no_criterion: bool,
+    /// Only the crowd walkways against the free walkway (no criterion, no
+    /// sweep); writes bench.json with the other sections empty.
+    #[arg(long)]
+    crowd_only: bool,
 }
+
+/// The free walkway the crowds are compared with.
+const FREE_WALKWAY: &str = "scenarios/walkway/campus_walkway.toml";
+/// The crowd walkways: (agents, file).
+const CROWDS: [(usize, &str); 3] = [
+    (10, "scenarios/walkway/crowd/crowd_10.toml"),
+    (25, "scenarios/walkway/crowd/crowd_25.toml"),
+    (50, "scenarios/walkway/crowd/crowd_50.toml"),
+];
 
 const SCENARIO: &str = "scenarios/commonroad/ZAM_Tjunction-1_100_T-1.xml";
 
@@ -115,6 +128,50 @@ struct Screening {
     refinement_us_median: f64,
 }
 
+/// One walkway (free or crowd), one method, the default configuration,
+/// single-threaded: recorded closed-loop states replanned `reps` times.
+#[derive(Serialize)]
+struct CrowdRow {
+    method: &'static str,
+    scenario: String,
+    agents: usize,
+    states: usize,
+    cycles: usize,
+    /// Median over states of the agents within 15 m of the walker.
+    agents_within_15m_median: f64,
+    cycle_ms_median: f64,
+    cycle_ms_p99: f64,
+    cycle_ms_max: f64,
+    /// p99 / median.
+    p99_over_median: f64,
+    /// Median / the same method's free-walkway median.
+    ratio_to_free: f64,
+    stages_us_median: Stages,
+}
+
+/// A closed loop on the largest crowd with `PlannerConfig::time_budget` at
+/// half the method's unbudgeted median there: every cycle's wall time
+/// against budget + 0.5 ms.
+#[derive(Serialize)]
+struct BudgetRun {
+    method: &'static str,
+    scenario: String,
+    budget_ms: f64,
+    cycles: usize,
+    /// Cycles the budget cut short (`Plan::budget_cut`).
+    cut: usize,
+    emergency: usize,
+    cycle_ms_median: f64,
+    cycle_ms_p90: f64,
+    cycle_ms_p99: f64,
+    cycle_ms_max: f64,
+    /// Cycles within budget + 0.5 ms.
+    within_budget_plus_half_ms: usize,
+    goal_reached: bool,
+    collision: bool,
+    collision_at_rest: bool,
+}
+
 #[derive(Serialize)]
 struct Report {
     machine: String,
@@ -126,6 +183,10 @@ struct Report {
     screening: Vec<Screening>,
     criterion_ns_median: Vec<(String, f64)>,
     peer: serde_json::Value,
+    /// The crowd walkways against the free walkway (issue 16).
+    crowd: Vec<CrowdRow>,
+    /// Closed loops under a time budget on the largest crowd.
+    time_budget: Vec<BudgetRun>,
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -189,6 +250,197 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
         previous = Some(plan);
     }
     Ok(cases)
+}
+
+/// Closed loop of the walker with the default configuration of `method`:
+/// every step's input (at most `max_steps`), ending at the goal or a
+/// collision.
+fn record_walker(sc: &Scenario, method: Method, max_steps: usize) -> Result<Vec<Case>> {
+    let mut planner = Planner::new(
+        PlannerConfig::for_method(method),
+        amble::device::bundled_walker(),
+    )?;
+    let dt = planner.config().sampling.dt;
+    let mut t = sc.task.t0;
+    let mut p = planner.initial_point(&sc.task.initial, t, &sc.world)?;
+    let mut previous: Option<Plan> = None;
+    let mut cases = Vec::new();
+    for step in 0..max_steps {
+        let state = PlanningState {
+            t,
+            cartesian: p.cartesian(),
+            frenet: Some(p),
+            desired_speed: planner.desired_speed(&sc.task, &p, t),
+            stop_at: planner.stop_at(&sc.task),
+        };
+        if planner.clearance(&sc.world, &p, t) <= 0.0
+            || sc.task.goal.is_reached(&state.cartesian, p.s, t)
+        {
+            break;
+        }
+        let c = &state.cartesian;
+        let near = sc
+            .world
+            .obstacles
+            .iter()
+            .filter_map(|o| o.state_at(t))
+            .filter(|o| (o.pose.x - c.x).hypot(o.pose.y - c.y) < 15.0)
+            .count();
+        cases.push(Case {
+            step,
+            state,
+            previous: previous.clone(),
+            near,
+        });
+        let plan = planner.plan(&state, &sc.world, previous.as_ref())?;
+        t += dt;
+        let Some(mut next) = plan.sample_at(t) else {
+            break;
+        };
+        next.t = t;
+        p = next;
+        previous = Some(plan);
+    }
+    Ok(cases)
+}
+
+/// Like [`time_cases`] with the walker.
+fn time_walker_cases(
+    sc: &Scenario,
+    config: &PlannerConfig,
+    cases: &[&Case],
+    reps: usize,
+) -> Result<(Vec<f64>, Vec<StageTiming>)> {
+    let mut planner = Planner::new(config.clone(), amble::device::bundled_walker())?;
+    let mut out = Plan::default();
+    let (mut ms, mut stages) = (Vec::new(), Vec::new());
+    for case in cases {
+        planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+        for _ in 0..reps {
+            let t = Instant::now();
+            planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            stages.push(out.timing);
+        }
+    }
+    Ok((ms, stages))
+}
+
+/// The crowd rows: for each method the free walkway, then each crowd;
+/// states every `stride` steps of a closed loop of at most 600 steps.
+fn crowd_rows(root: &Path, stride: usize, reps: usize) -> Result<Vec<CrowdRow>> {
+    let mut rows = Vec::new();
+    for method in [Method::Baseline, Method::Proposed] {
+        let mut free_median = f64::NAN;
+        let files = std::iter::once((0, FREE_WALKWAY)).chain(CROWDS);
+        for (agents, file) in files {
+            let sc = amble::scenario::load(root.join(file))?;
+            let cases = record_walker(&sc, method, 600)?;
+            let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
+            let cfg = PlannerConfig::for_method(method);
+            let (mut ms, stages) = time_walker_cases(&sc, &cfg, &picked, reps)?;
+            let med = median(&mut ms);
+            if agents == 0 {
+                free_median = med;
+            }
+            let p99 = quantile(&mut ms, 0.99);
+            let mut near: Vec<f64> = picked.iter().map(|c| c.near as f64).collect();
+            let r = CrowdRow {
+                method: method.name(),
+                scenario: sc.name.clone(),
+                agents,
+                states: picked.len(),
+                cycles: ms.len(),
+                agents_within_15m_median: median(&mut near),
+                cycle_ms_median: med,
+                cycle_ms_p99: p99,
+                cycle_ms_max: quantile(&mut ms, 1.0),
+                p99_over_median: p99 / med,
+                ratio_to_free: med / free_median,
+                stages_us_median: stage_medians(&stages),
+            };
+            eprintln!(
+                "{:>8} {:<16} {:>2} agents ({} states, {:.0} within 15 m): median {:.3} ms, p99 {:.3} ms ({:.2}x median), {:.2}x free walkway",
+                r.method,
+                r.scenario,
+                r.agents,
+                r.states,
+                r.agents_within_15m_median,
+                r.cycle_ms_median,
+                r.cycle_ms_p99,
+                r.p99_over_median,
+                r.ratio_to_free
+            );
+            rows.push(r);
+        }
+    }
+    Ok(rows)
+}
+
+/// The time-budget runs: a closed loop on the largest crowd per method,
+/// budget at half that method's median there (from `crowd`).
+fn budget_runs(root: &Path, crowd: &[CrowdRow]) -> Result<Vec<BudgetRun>> {
+    let (agents, file) = CROWDS[CROWDS.len() - 1];
+    let sc = amble::scenario::load(root.join(file))?;
+    let mut out = Vec::new();
+    for method in [Method::Baseline, Method::Proposed] {
+        let Some(row) = crowd
+            .iter()
+            .find(|r| r.method == method.name() && r.agents == agents)
+        else {
+            continue;
+        };
+        let budget_ms = 0.5 * row.cycle_ms_median;
+        let mut cfg = PlannerConfig::for_method(method);
+        cfg.time_budget = Some(budget_ms * 1e-3);
+        let mut planner = Planner::new(cfg, amble::device::bundled_walker())?;
+        let result = amble_eval::run(
+            &sc,
+            &mut planner,
+            &amble_eval::SimConfig::default(),
+            false,
+            |_, _| {},
+        )?;
+        let mut ms: Vec<f64> = result.cycles.iter().map(|c| c.wall_ms).collect();
+        let within = ms.iter().filter(|&&m| m <= budget_ms + 0.5).count();
+        let o = result.metrics.outcome;
+        let r = BudgetRun {
+            method: method.name(),
+            scenario: sc.name.clone(),
+            budget_ms,
+            cycles: ms.len(),
+            cut: result.cycles.iter().filter(|c| c.budget_cut).count(),
+            emergency: result
+                .cycles
+                .iter()
+                .filter(|c| c.status == amble::PlanStatus::Emergency)
+                .count(),
+            cycle_ms_median: median(&mut ms),
+            cycle_ms_p90: quantile(&mut ms, 0.9),
+            cycle_ms_p99: quantile(&mut ms, 0.99),
+            cycle_ms_max: quantile(&mut ms, 1.0),
+            within_budget_plus_half_ms: within,
+            goal_reached: o.goal_reached,
+            collision: o.collision,
+            collision_at_rest: o.collision_at_rest,
+        };
+        eprintln!(
+            "{:>8} {} budget {:.3} ms: {} cycles ({} cut), median {:.3} p90 {:.3} p99 {:.3} max {:.3} ms; {} of {} within budget + 0.5 ms",
+            r.method,
+            r.scenario,
+            r.budget_ms,
+            r.cycles,
+            r.cut,
+            r.cycle_ms_median,
+            r.cycle_ms_p90,
+            r.cycle_ms_p99,
+            r.cycle_ms_max,
+            r.within_budget_plus_half_ms,
+            r.cycles
+        );
+        out.push(r);
+    }
+    Ok(out)
 }
 
 /// The screening rows: every `stride`-th recorded state of the proposed
@@ -389,6 +641,25 @@ fn machine() -> String {
 
 /// Runs the task.
 pub fn run(args: &Args, root: &Path) -> Result<()> {
+    let (crowd_stride, crowd_reps) = if args.quick { (10, 2) } else { (4, 5) };
+    if args.crowd_only {
+        let crowd = crowd_rows(root, crowd_stride, crowd_reps)?;
+        let time_budget = budget_runs(root, &crowd)?;
+        let report = Report {
+            machine: machine(),
+            scenario: SCENARIO,
+            reps: crowd_reps,
+            states: Vec::new(),
+            sweep: Vec::new(),
+            near_obstacles: Vec::new(),
+            screening: Vec::new(),
+            criterion_ns_median: Vec::new(),
+            peer: serde_json::Value::Null,
+            crowd,
+            time_budget,
+        };
+        return write_report(args, &report);
+    }
     if !args.no_criterion {
         let mut cmd = std::process::Command::new(env!("CARGO"));
         cmd.current_dir(root)
@@ -531,6 +802,8 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         }
     }
     let screening = screening(&sc, if args.quick { 3 } else { 1 })?;
+    let crowd = crowd_rows(root, crowd_stride, crowd_reps)?;
+    let time_budget = budget_runs(root, &crowd)?;
     let peer = std::fs::read_to_string(root.join("docs/peer_bench.json"))
         .ok()
         .and_then(|s| serde_json::from_str(&s).ok())
@@ -545,14 +818,21 @@ pub fn run(args: &Args, root: &Path) -> Result<()> {
         screening,
         criterion_ns_median: criterion_medians(&root.join("target/criterion")),
         peer,
+        crowd,
+        time_budget,
     };
+    write_report(args, &report)
+}
+
+/// Writes `bench.json` and `bench.md` beside it.
+fn write_report(args: &Args, report: &Report) -> Result<()> {
     if let Some(dir) = args.out.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&args.out, serde_json::to_string_pretty(&report)?)
+    std::fs::write(&args.out, serde_json::to_string_pretty(report)?)
         .with_context(|| format!("writing {}", args.out.display()))?;
     let md = args.out.with_extension("md");
-    std::fs::write(&md, markdown(&report)).with_context(|| format!("writing {}", md.display()))?;
+    std::fs::write(&md, markdown(report)).with_context(|| format!("writing {}", md.display()))?;
     eprintln!("wrote {} and {}", args.out.display(), md.display());
     Ok(())
 }
@@ -634,6 +914,51 @@ fn markdown(r: &Report) -> String {
                 x.winner_differs_fraction,
                 x.cycle_ms_median,
                 x.refinement_us_median
+            );
+        }
+    }
+    if !r.crowd.is_empty() {
+        s.push_str("\nCrowd walkways (walker, default configuration, one thread): recorded closed-loop states replanned after a warm-up cycle.\n\n| method | scenario | agents | agents within 15 m (median) | cycles | median ms | p99 ms | p99 / median | median / free walkway |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        for c in &r.crowd {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.0} | {} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                c.method,
+                c.scenario,
+                c.agents,
+                c.agents_within_15m_median,
+                c.cycles,
+                c.cycle_ms_median,
+                c.cycle_ms_p99,
+                c.p99_over_median,
+                c.ratio_to_free
+            );
+        }
+    }
+    if !r.time_budget.is_empty() {
+        s.push_str("\nTime budget (closed loop, budget = half the method's median on the crowd above): cycle wall time.\n\n| method | scenario | budget ms | cycles | cut | emergency | median ms | p90 ms | p99 ms | max ms | within budget + 0.5 ms | goal | collision |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n");
+        for b in &r.time_budget {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} of {} | {} | {} |",
+                b.method,
+                b.scenario,
+                b.budget_ms,
+                b.cycles,
+                b.cut,
+                b.emergency,
+                b.cycle_ms_median,
+                b.cycle_ms_p90,
+                b.cycle_ms_p99,
+                b.cycle_ms_max,
+                b.within_budget_plus_half_ms,
+                b.cycles,
+                b.goal_reached,
+                match (b.collision, b.collision_at_rest) {
+                    (false, _) => "no",
+                    (true, true) => "at rest",
+                    (true, false) => "in motion",
+                }
             );
         }
     }

@@ -64,6 +64,9 @@ enum Command {
         /// Output folder; default target/simulate/SCENARIO/METHOD.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Cycle time budget in ms (`PlannerConfig::time_budget`); prints the cycle-time distribution against it.
+        #[arg(long)]
+        time_budget: Option<f64>,
     },
     /// Experiments 1–3 of the paper on a set of scenarios: result files, figures, report.md.
     Experiments(experiments::Args),
@@ -90,12 +93,13 @@ fn main() -> ExitCode {
             replan,
             threads,
             out,
+            time_budget,
         } => simulate(
             &scenario,
             method,
             device.as_deref(),
             config.as_deref(),
-            (replan, threads),
+            (replan, threads, time_budget),
             out,
         ),
         Command::Experiments(args) => experiments::run(&args),
@@ -188,7 +192,7 @@ fn simulate(
     method: Method,
     device: Option<&Path>,
     config: Option<&Path>,
-    (replan, threads): (usize, Option<usize>),
+    (replan, threads, time_budget_ms): (usize, Option<usize>, Option<f64>),
     out: Option<PathBuf>,
 ) -> Result<()> {
     let scenario = amble::scenario::load(scenario_path)?;
@@ -200,6 +204,10 @@ fn simulate(
     cfg.method = method;
     if let Some(threads) = threads {
         cfg.threads = threads;
+    }
+    if let Some(ms) = time_budget_ms {
+        cfg.time_budget = Some(ms * 1e-3);
+        cfg.validate("--time-budget")?;
     }
     let out = out.unwrap_or_else(|| {
         root()
@@ -221,8 +229,34 @@ fn simulate(
         100.0 * m.feasibility.feasible_ratio,
         m.timing.cycle_ms_median
     );
+    if let Some(budget) = time_budget_ms {
+        println!("{}", budget_distribution(&r.cycles, budget));
+    }
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// The cycle times of a run against a time budget (ms): quantiles, how
+/// many returned within the budget + 0.5 ms, how many the budget cut.
+fn budget_distribution(cycles: &[amble_eval::CycleRecord], budget: f64) -> String {
+    let mut ms: Vec<f64> = cycles.iter().map(|c| c.wall_ms).collect();
+    ms.sort_by(f64::total_cmp);
+    let q = |p: f64| amble_eval::metrics::quantile_sorted(&ms, p);
+    let within = ms.iter().filter(|&&m| m <= budget + 0.5).count();
+    let cut = cycles.iter().filter(|c| c.budget_cut).count();
+    let emergency = cycles
+        .iter()
+        .filter(|c| c.status == amble::PlanStatus::Emergency)
+        .count();
+    format!(
+        "time budget {budget:.3} ms: {} cycles, {cut} cut short, {emergency} emergency; cycle ms p50 {:.3}, p90 {:.3}, p99 {:.3}, max {:.3}; {within} of {} within budget + 0.5 ms",
+        ms.len(),
+        q(0.5),
+        q(0.9),
+        q(0.99),
+        q(1.0),
+        ms.len()
+    )
 }
 
 fn demo(quick: bool, out: &Path) -> Result<()> {

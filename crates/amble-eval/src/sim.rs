@@ -111,6 +111,9 @@ pub struct CycleRecord {
     pub endpoints_refined: Option<Vec<[f64; 2]>>,
     /// Every candidate's sampling parameters `[T index, speed/s index, d index]`.
     pub params: Vec<[u16; 3]>,
+    /// Whether the planner's time budget cut the cycle short
+    /// ([`amble::Plan::budget_cut`]).
+    pub budget_cut: bool,
 }
 
 /// A finished run.
@@ -322,6 +325,7 @@ fn cycle_record(
                 .collect()
         }),
         params: plan.candidates.iter().map(|c| c.index).collect(),
+        budget_cut: plan.budget_cut,
     }
 }
 

@@ -118,6 +118,9 @@ pub struct Checker {
     /// Speed below which curvature and curvature rate are not checked
     /// ([`FeasibilityConfig::pivot_speed`]; 0 for a vehicle).
     pivot_below: f64,
+    /// Indices of the obstacles the last [`prepare`](Self::prepare) placed
+    /// (the agents' broad phase, [`crate::agents_near`]).
+    near: Vec<usize>,
 }
 
 impl Checker {
@@ -148,7 +151,16 @@ impl Checker {
             footprint,
             collision,
             disc_may_fit: true,
+            near: Vec::new(),
         })
+    }
+
+    /// Indices (into `world.obstacles`) of the obstacles the last
+    /// [`prepare`](Self::prepare) placed: those whose motion over the
+    /// horizon reaches the candidates' region ([`crate::agents_near`]).
+    #[must_use]
+    pub fn near_agents(&self) -> &[usize] {
+        &self.near
     }
 
     /// The configuration.
@@ -234,7 +246,12 @@ impl Checker {
                     dt: batch.dt,
                     steps: batch.samples - 1,
                 };
-                self.collision.build(world, t0, grid, Some(region));
+                // the agents' broad phase: only obstacles whose motion over
+                // the horizon reaches the candidates' region are placed
+                let t1 = t0 + grid.steps as f64 * grid.dt;
+                crate::agents_near(world, t0, t1, &region, &mut self.near);
+                self.collision
+                    .build_among(world, Some(&self.near), t0, grid, Some(region));
             }
         }
     }

@@ -355,6 +355,22 @@ impl CollisionWorld {
     /// [`Checker`](crate::Checker) passes the box of the batch's samples
     /// grown by the query radius). Without one the grid spans every part.
     pub fn build(&mut self, world: &World, t0: f64, grid: Grid, region: Option<Region>) {
+        self.build_among(world, None, t0, grid, region);
+    }
+
+    /// [`build`](Self::build) over the obstacles of `world` listed in
+    /// `among` (indices into `world.obstacles`, e.g. from
+    /// [`agents_near`](crate::agents_near) over the region and the
+    /// horizon); `None`: every obstacle. An obstacle left out is never
+    /// placed, not even at one instant: that is the agents' broad phase.
+    pub fn build_among(
+        &mut self,
+        world: &World,
+        among: Option<&[usize]>,
+        t0: f64,
+        grid: Grid,
+        region: Option<Region>,
+    ) {
         self.refresh_parts(&world.obstacles);
         self.t0 = t0;
         self.dt_sub = grid.dt / self.substeps as f64;
@@ -368,7 +384,14 @@ impl CollisionWorld {
         for j in 0..self.instants {
             let mut all = Aabb::new_invalid();
             let t = self.time(j);
-            for (obstacle, range) in world.obstacles.iter().zip(&self.part_ranges) {
+            let every = (0..world.obstacles.len()).filter(|_| among.is_none());
+            let indices = among.into_iter().flatten().copied().chain(every);
+            for o in indices {
+                let (Some(obstacle), Some(range)) =
+                    (world.obstacles.get(o), self.part_ranges.get(o))
+                else {
+                    continue;
+                };
                 let Some(state) = obstacle.state_at(t) else {
                     continue;
                 };

@@ -70,12 +70,14 @@
 //! `CheckYawRateConstraint`, `CheckCurvatureRateConstraint`), TUM-AVS,
 //! `frenetix` 0.4.0; see `shared/baseline/README.md`.
 
+pub mod broad;
 mod checker;
 pub mod collision;
 mod config;
 mod error;
 mod reason;
 
+pub use broad::{SweptRegion, agents_near, agents_within, motion_box};
 pub use checker::{Checker, FeasibilityReport, S_D_MIN, TOL};
 pub use collision::{CollisionWorld, Footprint, Nearest, Region, clearance, nearest_obstacle};
 pub use config::{Checks, FeasibilityConfig, PEER_REASONS};

@@ -188,6 +188,19 @@ pub struct PlannerConfig {
     /// core. Each candidate is checked alone, so the plan does not depend
     /// on it (a test compares 1 and 2 threads byte for byte).
     pub threads: usize,
+    /// Wall-time budget of one cycle, s (`None`, the default: no budget;
+    /// TOML `time_budget = 0.005`). With a budget the cycle checks only
+    /// until the cheapest feasible candidate (as
+    /// [`FeasibilityMode::CheapestFirst`]), evaluates the candidates'
+    /// prediction cost and checks in ascending order of the cost without
+    /// it (a lower bound: that term is ≥ 0) and stops at the budget,
+    /// skips the refinement and the polish when their last measured time
+    /// does not fit, and returns the best feasible candidate found, or the
+    /// emergency stop; [`Plan::budget_cut`](crate::Plan::budget_cut) says
+    /// whether the budget cut the cycle short. Not in the configuration
+    /// hash when off.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_budget: Option<f64>,
 }
 
 /// Most threads a planner may ask for ([`PlannerConfig::threads`]).
@@ -210,6 +223,7 @@ impl Default for PlannerConfig {
             polish: true,
             feasibility_mode: FeasibilityMode::All,
             threads: 1,
+            time_budget: None,
         }
     }
 }
@@ -338,6 +352,11 @@ impl PlannerConfig {
         };
         if self.threads > MAX_THREADS {
             return bad("threads", self.threads as f64, "must be at most 256");
+        }
+        if let Some(b) = self.time_budget
+            && !(b.is_finite() && b > 0.0 && b <= 60.0)
+        {
+            return bad("time_budget", b, "must be in (0, 60] s");
         }
         if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
             return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");

@@ -71,12 +71,30 @@ pub struct PredictionField {
     offsets: Vec<usize>,
     /// `[x, y, radius, sigma]`.
     discs: Vec<[f64; 4]>,
+    /// The agents the last build visited (its broad phase).
+    near: Vec<usize>,
 }
 
+/// Gap, in prediction standard deviations, beyond which an agent's disc is
+/// left out of the prediction cost at a step ([`PredictionField::build_near`]):
+/// its Gaussian term there is below `exp(−9²/2)` ≈ 2.6·10⁻¹⁸.
+pub const PREDICTION_CUTOFF: f64 = 9.0;
+
 impl PredictionField {
-    /// Collects the obstacles within `cfg.radius` of `(x0, y0)` at each of
-    /// `samples` grid times `t0 + k·dt`.
-    pub fn build(
+    /// Collects the obstacles within `cfg.radius` of `origin` at each of
+    /// `samples` grid times `t0 + k·dt`, behind the agents' broad phase:
+    /// only the obstacles whose motion over the horizon comes within
+    /// `cfg.radius` of the origin are visited ([`amble_feasibility::agents_within`]: the
+    /// same discs), and with `swept` = (the candidates' swept region, the
+    /// device's bounding radius) a disc is also left out at a step where
+    /// its gap to the box of every candidate sample at that step exceeds
+    /// [`PREDICTION_CUTOFF`]`·σ_k`: each of its terms in [`cost`](Self::cost)
+    /// would be below `exp(−PREDICTION_CUTOFF²/2)` ≈ 2.6·10⁻¹⁸.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one cycle's inputs, passed through"
+    )]
+    pub fn build_near(
         &mut self,
         world: &World,
         t0: f64,
@@ -84,16 +102,19 @@ impl PredictionField {
         samples: usize,
         origin: [f64; 2],
         cfg: &PredictionConfig,
+        swept: Option<(&amble_feasibility::SweptRegion, f64)>,
     ) {
         self.offsets.clear();
         self.offsets.reserve(samples);
         self.discs.clear();
         self.discs.reserve(samples * world.obstacles.len());
+        let t1 = t0 + samples.saturating_sub(1) as f64 * dt;
+        amble_feasibility::agents_within(world, t0, t1, origin, cfg.radius, &mut self.near);
         for k in 0..samples {
             self.offsets.push(self.discs.len());
             let t = t0 + k as f64 * dt;
             let sigma = cfg.sigma0 + cfg.sigma_rate * k as f64 * dt;
-            for o in &world.obstacles {
+            for o in self.near.iter().map(|&i| &world.obstacles[i]) {
                 if o.is_static() {
                     continue;
                 }
@@ -102,10 +123,23 @@ impl PredictionField {
                 if (st.pose.x - origin[0]).hypot(st.pose.y - origin[1]) - r > cfg.radius {
                     continue;
                 }
+                if let Some((region, device_radius)) = swept {
+                    let gap = region.gap_at(k, [st.pose.x, st.pose.y]) - r - device_radius;
+                    if gap > PREDICTION_CUTOFF * sigma {
+                        continue;
+                    }
+                }
                 self.discs.push([st.pose.x, st.pose.y, r, sigma]);
             }
         }
         self.offsets.push(self.discs.len());
+    }
+
+    /// Number of discs collected by the last build, over all steps.
+    #[cfg(test)]
+    #[must_use]
+    pub fn discs(&self) -> usize {
+        self.discs.len()
     }
 
     /// Collision-probability proxy of candidate `c`: a Gaussian of the gap
@@ -263,7 +297,7 @@ mod tests {
         b.x.copy_from_slice(&[0.0, 1.0, 2.0, 2.5, 2.6]);
         let cfg = PredictionConfig::default();
         let mut field = PredictionField::default();
-        field.build(&world, 0.0, 0.1, 5, [0.0, 0.0], &cfg);
+        field.build_near(&world, 0.0, 0.1, 5, [0.0, 0.0], &cfg, None);
         let radius = 0.5;
         let expected: f64 = (0..5)
             .map(|k| {
@@ -278,7 +312,37 @@ mod tests {
         assert_relative_eq!(field.cost(&b, 0, radius), expected, epsilon = 1e-12);
         // nothing within the prediction radius: no cost
         let far = PredictionConfig { radius: 1.0, ..cfg };
-        field.build(&world, 0.0, 0.1, 5, [0.0, 0.0], &far);
+        field.build_near(&world, 0.0, 0.1, 5, [0.0, 0.0], &far, None);
         assert_relative_eq!(field.cost(&b, 0, radius), 0.0);
+
+        // the broad phase: a pedestrian 12 m ahead, inside the prediction
+        // radius but metres beyond 9 σ of every candidate sample, is left
+        // out at every step; the cost does not change beyond rounding
+        let mut crowded = world.clone();
+        crowded.obstacles.push(Obstacle {
+            id: 3,
+            motion: standing(12.0),
+            ..crowded.obstacles[0].clone()
+        });
+        b.converted[0] = true;
+        let mut swept = amble_feasibility::SweptRegion::default();
+        swept.build(&b);
+        field.build_near(&crowded, 0.0, 0.1, 5, [0.0, 0.0], &cfg, None);
+        assert_eq!(field.discs(), 10);
+        let all = field.cost(&b, 0, radius);
+        field.build_near(
+            &crowded,
+            0.0,
+            0.1,
+            5,
+            [0.0, 0.0],
+            &cfg,
+            Some((&swept, radius)),
+        );
+        // the far one at every step, and the near one at k = 0 (2.2 m > 9 σ0
+        // from the first sample: a term of e^−60)
+        assert_eq!(field.discs(), 4);
+        assert_relative_eq!(field.cost(&b, 0, radius), all, max_relative = 1e-15);
+        assert_relative_eq!(field.cost(&b, 0, radius), expected, epsilon = 1e-12);
     }
 }

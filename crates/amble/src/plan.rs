@@ -196,6 +196,11 @@ pub struct Plan {
     pub low_speed: bool,
     /// Stage timing.
     pub timing: StageTiming,
+    /// Whether [`PlannerConfig::time_budget`](crate::PlannerConfig::time_budget)
+    /// cut the cycle short (a stage skipped, or candidates left unevaluated
+    /// that could have been cheaper than the one returned). Always `false`
+    /// without a budget.
+    pub budget_cut: bool,
 }
 
 impl Default for Plan {
@@ -215,6 +220,7 @@ impl Default for Plan {
             polish: None,
             low_speed: true,
             timing: StageTiming::default(),
+            budget_cut: false,
         }
     }
 }

@@ -126,6 +126,9 @@ pub struct Planner {
     report: FeasibilityReport,
     scratch_report: FeasibilityReport,
     prediction: PredictionField,
+    /// The candidates' swept region of this cycle (the prediction cost's
+    /// broad phase).
+    swept: amble_feasibility::SweptRegion,
     costs: Vec<CostTerms>,
     r_ep: Vec<f64>,
     sampled_end: Vec<[f64; 2]>,
@@ -141,6 +144,10 @@ pub struct Planner {
     /// plan's, are reserved to it, so no cycle grows them).
     capacity: usize,
     momentum: crate::proposed::Proposed,
+    /// Last measured wall time of the refinement and of the polish, s
+    /// (what [`PlannerConfig::time_budget`] expects them to take again).
+    last_refinement_s: Option<f64>,
+    last_polish_s: Option<f64>,
     /// The pool of [`PlannerConfig::threads`] (`None`: one thread, the
     /// caller's).
     pool: Option<rayon::ThreadPool>,
@@ -229,10 +236,13 @@ impl Planner {
             },
             scratch_report: FeasibilityReport::default(),
             prediction: PredictionField::default(),
+            swept: amble_feasibility::SweptRegion::default(),
             costs: Vec::with_capacity(capacity),
             r_ep: Vec::with_capacity(capacity),
             sampled_end: Vec::with_capacity(capacity),
             momentum,
+            last_refinement_s: None,
+            last_polish_s: None,
             config,
             device,
         })
@@ -446,6 +456,17 @@ impl Planner {
             l.min(self.device.limits.v_max)
         });
         let mut timing = StageTiming::default();
+        // the time budget: the deadline, and whether a stage was skipped or
+        // candidates left unevaluated for it
+        let deadline = cfg
+            .time_budget
+            .map(|b| t_start + std::time::Duration::from_secs_f64(b));
+        let fits = |expected: Option<f64>| {
+            deadline.is_none_or(|d| {
+                Instant::now() + std::time::Duration::from_secs_f64(expected.unwrap_or(0.0)) <= d
+            })
+        };
+        let mut budget_cut = false;
         // the task's stop (destination) and the route's hard end
         let hard_end = crate::task::hard_end(world, &self.device, cfg.feasibility.safety_margin);
         let stop = crate::task::stop_profile(
@@ -526,8 +547,14 @@ impl Planner {
         }
         timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - timing.regulation_us;
 
-        // 3. momentum-aware refinement (every candidate, batched)
-        if cfg.method.refines() && !self.batch.is_empty() {
+        // 3. momentum-aware refinement (every candidate, batched; under a
+        // time budget only if its last measured time fits)
+        let refine_fits = fits(self.last_refinement_s);
+        if cfg.method.refines() && !self.batch.is_empty() && !refine_fits {
+            budget_cut = true;
+            self.momentum.skip_refinement();
+        }
+        if cfg.method.refines() && !self.batch.is_empty() && refine_fits {
             let t = Instant::now();
             let mut refine = || {
                 self.momentum.refine(
@@ -545,6 +572,7 @@ impl Planner {
                 None => refine(),
             }
             timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
+            self.last_refinement_s = Some(t.elapsed().as_secs_f64());
         }
         let objective = if cfg.method.refines() {
             self.momentum.objective()
@@ -561,7 +589,7 @@ impl Planner {
         // placing of the obstacles here and the candidates after the costs
         let t = Instant::now();
         let n = self.batch.len();
-        let check_all = cfg.feasibility_mode == FeasibilityMode::All;
+        let check_all = cfg.feasibility_mode == FeasibilityMode::All && deadline.is_none();
         if check_all && self.pool.is_none() {
             self.checker
                 .check(&self.batch, world, state.t, &mut self.report);
@@ -603,38 +631,38 @@ impl Planner {
 
         // 5. cost and selection
         let t = Instant::now();
-        self.prediction.build(
+        let radius = self.device.bounding_radius();
+        self.swept.build(&self.batch);
+        self.prediction.build_near(
             world,
             state.t,
             grid.dt,
             grid.samples(),
             [c.x, c.y],
             &cfg.prediction,
+            Some((&self.swept, radius)),
         );
-        let radius = self.device.bounding_radius();
         self.costs.clear();
         let mut best: Option<(usize, f64)> = None;
+        let budgeted = deadline.is_some();
         for i in 0..self.batch.len() {
-            let pred = self.prediction.cost(&self.batch, i, radius);
-            let mut terms = baseline_terms(
+            // under a budget: the cost without the prediction term, a lower
+            // bound of the total (`budgeted_selection` adds the term)
+            let pred = if budgeted {
+                0.0
+            } else {
+                self.prediction.cost(&self.batch, i, radius)
+            };
+            let terms = cycle_terms(
                 &self.batch,
                 i,
                 state.desired_speed,
                 stop.as_ref(),
-                &cfg.cost,
+                cfg,
+                objective,
+                &self.r_ep,
                 pred,
             );
-            match (cfg.method, objective) {
-                (Method::Proposed | Method::MomentumOnly, Some(j)) => {
-                    terms.momentum = j[i];
-                    terms.total = j[i] + terms.prediction;
-                }
-                (Method::RegulationOnly, _) => {
-                    terms.endpoint_regulation = cfg.regulation.lambda_ep * self.r_ep[i];
-                    terms.total += terms.endpoint_regulation;
-                }
-                _ => {}
-            }
             self.costs.push(terms);
             let feasible = check_all && self.report.per_candidate[i].is_empty();
             if feasible && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
@@ -642,7 +670,28 @@ impl Planner {
             }
         }
         timing.selection_us = t.elapsed().as_secs_f64() * 1e6;
-        if !check_all {
+        if let Some(deadline) = deadline {
+            let t = Instant::now();
+            let (found, cut) = budgeted_selection(
+                Budgeted {
+                    checker: &self.checker,
+                    batch: &self.batch,
+                    prediction: &self.prediction,
+                    costs: &mut self.costs,
+                    order: &mut self.order,
+                    report: &mut self.report,
+                    checked: &mut self.checked,
+                },
+                world,
+                cfg.cost.prediction,
+                radius,
+                hard_end,
+                deadline,
+            );
+            best = found;
+            budget_cut |= cut;
+            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        } else if !check_all {
             let t = Instant::now();
             best = cheapest_feasible(
                 &self.checker,
@@ -707,7 +756,12 @@ impl Planner {
                     out.r_ep = Some(self.r_ep.get(i).copied().unwrap_or(0.0));
                 }
                 write_row(&self.batch, i, state.t, &mut out.trajectory);
-                if cfg.method.refines() && cfg.polish {
+                let polish_fits = fits(self.last_polish_s);
+                if cfg.method.refines() && cfg.polish && !polish_fits {
+                    budget_cut = true;
+                }
+                // a refinement skipped for the budget leaves nothing to polish
+                if cfg.method.refines() && cfg.polish && polish_fits && objective.is_some() {
                     let t = Instant::now();
                     out.polish = Some(self.momentum.polish(
                         &mut self.batch,
@@ -725,6 +779,7 @@ impl Planner {
                         previous_polish,
                     ));
                     timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
+                    self.last_polish_s = Some(t.elapsed().as_secs_f64());
                 }
             }
             None => {
@@ -736,6 +791,7 @@ impl Planner {
         }
         timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
         out.timing = timing;
+        out.budget_cut = budget_cut;
         Ok(())
     }
 
@@ -945,6 +1001,129 @@ impl Planner {
 /// stop, against one m/s² over the brake limit (or m/s³ over the jerk
 /// limit): leaving the walkway is worse than braking a little harder.
 const PAST_END_WEIGHT: f64 = 100.0;
+
+/// What [`budgeted_selection`] reads and fills: the cycle's buffers.
+struct Budgeted<'a> {
+    checker: &'a Checker,
+    batch: &'a CandidateBatch,
+    prediction: &'a PredictionField,
+    costs: &'a mut [CostTerms],
+    order: &'a mut Vec<usize>,
+    report: &'a mut FeasibilityReport,
+    checked: &'a mut [bool],
+}
+
+/// Selection under [`PlannerConfig::time_budget`]: the candidates in
+/// ascending order of their cost without the prediction term (in
+/// `b.costs`; a lower bound, the term being ≥ 0), each given its
+/// prediction cost and, if then cheaper than the best feasible one so
+/// far, checked (stopping at its first failed check). It ends when the
+/// next lower bound is no less than the best feasible total (the
+/// cheapest feasible candidate is then found, as without a budget) or
+/// at the deadline (returning the best found: late by at most one
+/// candidate's work); the second value says whether the deadline cut
+/// it. Candidates never reached keep an infinite cost and count as
+/// unchecked.
+fn budgeted_selection(
+    b: Budgeted<'_>,
+    world: &World,
+    weight: f64,
+    radius: f64,
+    hard_end: f64,
+    deadline: Instant,
+) -> (Option<(usize, f64)>, bool) {
+    let Budgeted {
+        checker,
+        batch,
+        prediction,
+        costs,
+        order: lower,
+        report,
+        checked,
+    } = b;
+    lower.clear();
+    lower.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
+    lower.sort_unstable_by(|&x, &y| costs[x].total.total_cmp(&costs[y].total).then(x.cmp(&y)));
+    let mut best: Option<(usize, f64)> = None;
+    let mut cut = false;
+    let mut reached = 0;
+    for (n, &i) in lower.iter().enumerate() {
+        let bound = costs[i].total;
+        if best.is_some_and(|(_, b)| bound >= b) {
+            reached = n;
+            break;
+        }
+        if Instant::now() >= deadline {
+            cut = true;
+            reached = n;
+            break;
+        }
+        reached = n + 1;
+        let pred = prediction.cost(batch, i, radius);
+        let terms = &mut costs[i];
+        // the total as `cycle_terms` forms it (+ w·P last)
+        let p = weight * pred;
+        terms.prediction = p;
+        terms.total += p;
+        let total = terms.total;
+        if !(total.is_finite() && best.is_none_or(|(_, b)| total < b)) {
+            continue;
+        }
+        let mut set = checker.check_candidate(batch, world, i);
+        if beyond(batch, i, hard_end) {
+            set.insert(amble_feasibility::Reason::Collision);
+        }
+        report.per_candidate[i] = set;
+        checked[i] = true;
+        for r in set.iter() {
+            report.counts[r.index()] += 1;
+        }
+        if set.is_empty() {
+            report.feasible += 1;
+            best = Some((i, total));
+        }
+    }
+    // the candidates never reached: their total is unknown (and, when
+    // the bound ended the loop, no less than the winner's)
+    for &i in &lower[reached.min(lower.len())..] {
+        costs[i].prediction = f64::INFINITY;
+        costs[i].total = f64::INFINITY;
+    }
+    (best, cut)
+}
+
+/// The cost terms of candidate `i` as the cycle ranks it: the baseline's
+/// terms with prediction cost `pred`, then the method's own (the refined
+/// objective `J/m` plus the prediction term, or the endpoint regulation
+/// term added).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "one cycle's inputs, passed through"
+)]
+fn cycle_terms(
+    batch: &CandidateBatch,
+    i: usize,
+    desired_speed: f64,
+    stop: Option<&amble_world::StopProfile>,
+    cfg: &PlannerConfig,
+    objective: Option<&[f64]>,
+    r_ep: &[f64],
+    pred: f64,
+) -> CostTerms {
+    let mut terms = baseline_terms(batch, i, desired_speed, stop, &cfg.cost, pred);
+    match (cfg.method, objective) {
+        (Method::Proposed | Method::MomentumOnly, Some(j)) => {
+            terms.momentum = j[i];
+            terms.total = j[i] + terms.prediction;
+        }
+        (Method::RegulationOnly, _) => {
+            terms.endpoint_regulation = cfg.regulation.lambda_ep * r_ep[i];
+            terms.total += terms.endpoint_regulation;
+        }
+        _ => {}
+    }
+    terms
+}
 
 /// [`FeasibilityMode::CheapestFirst`]: checks the candidates in ascending
 /// cost (ties by index, so the winner is the one [`FeasibilityMode::All`]

@@ -239,6 +239,9 @@ pub(crate) struct Proposed {
     s0: f64,
     /// The stop of the last regulation (destination, route end).
     stop: Option<StopProfile>,
+    /// Indices of the agents the environment terms see this cycle
+    /// ([`amble_feasibility::agents_within`]).
+    near: Vec<usize>,
 }
 
 impl Proposed {
@@ -275,7 +278,14 @@ impl Proposed {
             terms: Vec::with_capacity(capacity),
             v_nom: 0.0,
             extents: Vec::new(),
+            near: Vec::new(),
         })
+    }
+
+    /// Marks this cycle's refinement as not run (skipped for the time
+    /// budget): [`objective`](Self::objective) is then `None`.
+    pub(crate) fn skip_refinement(&mut self) {
+        self.refined_ok = false;
     }
 
     /// The refined objective `J/m` per candidate, if the last refinement ran.
@@ -388,6 +398,17 @@ impl Proposed {
         let c = &state.cartesian;
         let p = &cfg.prediction;
         let previous = previous.filter(|p| p.status == PlanStatus::Ok);
+        // the agents' broad phase: only those that can come within the
+        // interaction radius over the horizon (the test below, per step)
+        let t_last = state.t + samples.saturating_sub(1) as f64 * dt;
+        amble_feasibility::agents_within(
+            world,
+            state.t,
+            t_last,
+            [c.x, c.y],
+            ic.radius,
+            &mut self.near,
+        );
         for k in 0..samples {
             let list = &mut self.obstacles[k];
             list.clear();
@@ -402,7 +423,7 @@ impl Proposed {
                 None => [start.s + start.s_d * k as f64 * dt, start.d],
             };
             let mut near = 0.0_f64;
-            for o in &world.obstacles {
+            for o in self.near.iter().map(|&i| &world.obstacles[i]) {
                 let Some(st) = o.state_at(t) else { continue };
                 if (st.pose.x - c.x).hypot(st.pose.y - c.y) > ic.radius + o.bounding_radius() {
                     continue;

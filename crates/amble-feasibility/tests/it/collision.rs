@@ -257,3 +257,88 @@ fn clearance_is_the_exact_distance() {
     );
     assert!(clearance(&w, &fp, at(0.0, 0.0, 0.0), 2.0).is_infinite());
 }
+
+/// A pedestrian walking from `(x, y)` at `(vx, vy)` for 20 s.
+fn walking(id: i64, x: f64, y: f64, vx: f64, vy: f64) -> Obstacle {
+    Obstacle {
+        id,
+        kind: ObstacleKind::Pedestrian,
+        label: "pedestrian".into(),
+        shapes: vec![circle(0.3)],
+        motion: Motion::Trajectory(
+            (0..=200)
+                .map(|k| {
+                    let t = 0.1 * f64::from(k);
+                    TimedPose {
+                        t,
+                        pose: Pose {
+                            x: x + vx * t,
+                            y: y + vy * t,
+                            theta: vy.atan2(vx),
+                        },
+                        v: vx.hypot(vy),
+                    }
+                })
+                .collect(),
+        ),
+    }
+}
+
+/// The agents' broad phase: 40 pedestrians that never come near the
+/// candidates over the horizon (far ahead, walking away; beside the
+/// corridor; crossing only after the horizon) are never placed, and the
+/// report is the same as without them, candidate by candidate.
+#[test]
+fn far_agents_are_culled_and_change_no_result() {
+    let mut batch = amble_sampling::CandidateBatch::default();
+    let lanes = [-1.0, -0.5, 0.0, 0.5, 1.0];
+    let one = straight(1.0, 0.0);
+    batch.dt = one.dt;
+    batch.resize(lanes.len(), one.samples);
+    for (c, &d) in lanes.iter().enumerate() {
+        let row = straight(1.0, d);
+        let (r, k) = (batch.row(c), one.samples);
+        batch.meta.push(row.meta[0]);
+        batch.converted[c] = true;
+        batch.s[r.clone()].copy_from_slice(&row.s[..k]);
+        batch.s_d[r.clone()].copy_from_slice(&row.s_d[..k]);
+        batch.d[r.clone()].copy_from_slice(&row.d[..k]);
+        batch.x[r.clone()].copy_from_slice(&row.x[..k]);
+        batch.y[r.clone()].copy_from_slice(&row.y[..k]);
+        batch.v[r].copy_from_slice(&row.v[..k]);
+    }
+    // near: one crossing the lanes at x = 2 (hits some candidates), one
+    // walking towards them on d = 1
+    let near = vec![
+        walking(1, 2.0, -2.5, 0.0, 0.5),
+        walking(2, 6.0, 1.0, -1.0, 0.0),
+    ];
+    let mut crowd = near.clone();
+    for i in 0..40 {
+        let f = f64::from(i);
+        crowd.push(match i % 3 {
+            0 => walking(10 + i64::from(i), 30.0 + f, 0.5, 1.0, 0.1),
+            1 => walking(10 + i64::from(i), f, 20.0 + f, 0.2, 0.5),
+            // reaches the lanes at t = 12 s, after the 3 s horizon
+            _ => walking(10 + i64::from(i), 3.0, -12.0 - f, 0.0, 0.8),
+        });
+    }
+    let config = FeasibilityConfig::default();
+    let mut checker = amble_feasibility::Checker::new(config, &device()).unwrap();
+    let mut with_crowd = amble_feasibility::FeasibilityReport::default();
+    checker.check(&batch, &world(crowd), 0.0, &mut with_crowd);
+    assert_eq!(
+        checker.near_agents(),
+        &[0, 1],
+        "only the near agents are placed"
+    );
+    let alone = run(config, &batch, &world(near), 0.0);
+    assert_eq!(with_crowd, alone);
+    // the near agents matter: some lanes collide, some do not
+    let hits = alone
+        .per_candidate
+        .iter()
+        .filter(|r| r.contains(Reason::Collision))
+        .count();
+    assert!(hits > 0 && hits < lanes.len(), "{alone:?}");
+}
