@@ -844,63 +844,72 @@ fn markdown(r: &Report) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "<!-- written by `cargo xtask bench`; do not edit -->\n\nMachine: {}. Scenario `{}`, {} recorded closed-loop states (steps {:?}), each timed {} times after a warm-up cycle.\n",
-        r.machine,
-        r.scenario,
-        r.states.len(),
-        r.states,
-        r.reps
+        "<!-- written by `cargo xtask bench`; do not edit -->\n\nMachine: {}.\n",
+        r.machine
     );
-    s.push_str("| method | checks | level | threads | parallelism | candidates | median ms | p95 ms | min–max ms | candidates/s | check candidates/s | sampling | regulation | refinement | conversion | feasibility | selection | polish |\n");
-    s.push_str(
-        "|---|---|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    for row in &r.sweep {
-        let st = &row.stages_us_median;
+    if r.sweep.is_empty() {
+        s.push_str("The sweep was not run (`--crowd-only`).\n");
+    } else {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.0} | {:.3} | {:.3} | {:.3}–{:.3} | {:.2e} | {:.2e} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
-            row.method,
-            row.feasibility_mode,
-            row.level,
-            row.threads,
-            row.parallelism,
-            row.candidates_per_cycle,
-            row.cycle_ms_median,
-            row.cycle_ms_p95,
-            row.cycle_ms_min,
-            row.cycle_ms_max,
-            row.candidates_per_s,
-            row.check_candidates_per_s,
-            st.sampling,
-            st.regulation,
-            st.refinement,
-            st.conversion,
-            st.feasibility,
-            st.selection,
-            st.polish
+            "Scenario `{}`, {} recorded closed-loop states (steps {:?}), each timed {} times after a warm-up cycle.\n",
+            r.scenario,
+            r.states.len(),
+            r.states,
+            r.reps
         );
-    }
-    s.push_str("\nStage columns: medians in µs. \"check candidates/s\": candidates over the median of sampling + conversion + feasibility.\n\n");
-    s.push_str("| method | checks | level | free-road step (obstacles within 15 m) | free ms | junction step (obstacles) | junction ms | junction / free | busiest step (obstacles) | busiest ms | busiest / free |\n|---|---|---:|---|---:|---|---:|---:|---|---:|---:|\n");
-    for n in &r.near_obstacles {
-        let _ = writeln!(
-            s,
-            "| {} | {} | 2 | {} ({}) | {:.3} | {} ({}) | {:.3} | {:.2} | {} ({}) | {:.3} | {:.2} |",
-            n.method,
-            n.feasibility_mode,
-            n.free_step,
-            n.free_obstacles_within_15m,
-            n.free_ms_median,
-            n.junction_step,
-            n.junction_obstacles_within_15m,
-            n.junction_ms_median,
-            n.ratio,
-            n.busiest_step,
-            n.busiest_obstacles_within_15m,
-            n.busiest_ms_median,
-            n.busiest_ratio
+
+        s.push_str("| method | checks | level | threads | parallelism | candidates | median ms | p95 ms | min–max ms | candidates/s | check candidates/s | sampling | regulation | refinement | conversion | feasibility | selection | polish |\n");
+        s.push_str(
+            "|---|---|---:|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         );
+        for row in &r.sweep {
+            let st = &row.stages_us_median;
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {:.0} | {:.3} | {:.3} | {:.3}–{:.3} | {:.2e} | {:.2e} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
+                row.method,
+                row.feasibility_mode,
+                row.level,
+                row.threads,
+                row.parallelism,
+                row.candidates_per_cycle,
+                row.cycle_ms_median,
+                row.cycle_ms_p95,
+                row.cycle_ms_min,
+                row.cycle_ms_max,
+                row.candidates_per_s,
+                row.check_candidates_per_s,
+                st.sampling,
+                st.regulation,
+                st.refinement,
+                st.conversion,
+                st.feasibility,
+                st.selection,
+                st.polish
+            );
+        }
+        s.push_str("\nStage columns: medians in µs. \"check candidates/s\": candidates over the median of sampling + conversion + feasibility.\n\n");
+        s.push_str("| method | checks | level | free-road step (obstacles within 15 m) | free ms | junction step (obstacles) | junction ms | junction / free | busiest step (obstacles) | busiest ms | busiest / free |\n|---|---|---:|---|---:|---|---:|---:|---|---:|---:|\n");
+        for n in &r.near_obstacles {
+            let _ = writeln!(
+                s,
+                "| {} | {} | 2 | {} ({}) | {:.3} | {} ({}) | {:.3} | {:.2} | {} ({}) | {:.3} | {:.2} |",
+                n.method,
+                n.feasibility_mode,
+                n.free_step,
+                n.free_obstacles_within_15m,
+                n.free_ms_median,
+                n.junction_step,
+                n.junction_obstacles_within_15m,
+                n.junction_ms_median,
+                n.ratio,
+                n.busiest_step,
+                n.busiest_obstacles_within_15m,
+                n.busiest_ms_median,
+                n.busiest_ratio
+            );
+        }
     }
     if !r.screening.is_empty() {
         s.push_str("\n| relinearise_best | states | winner differs | fraction | cycle ms | refinement µs |\n|---:|---:|---:|---:|---:|---:|\n");
