@@ -288,3 +288,35 @@ fn a_budget_no_cycle_reaches_selects_as_cheapest_first() {
         }
     }
 }
+
+#[test]
+fn a_time_budget_reads_from_toml_and_a_bad_one_is_refused_naming_it() {
+    let dir = crate::common::temp_dir("budget");
+    let good = dir.join("good.toml");
+    std::fs::write(&good, "method = \"baseline\"\ntime_budget = 0.005\n").expect("write");
+    let cfg = amble::PlannerConfig::from_file(&good).expect("parses");
+    assert_eq!(cfg.time_budget, Some(0.005));
+    // off by default, and then not in the configuration hash
+    let plain = amble::PlannerConfig::for_method(Method::Baseline);
+    assert_eq!(plain.time_budget, None);
+    assert!(
+        !serde_json::to_string(&plain)
+            .expect("json")
+            .contains("time_budget")
+    );
+    assert_ne!(cfg.hash(), plain.hash());
+    for bad in ["0.0", "-1.0", "nan", "100.0"] {
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, format!("time_budget = {bad}\n")).expect("write");
+        let err = amble::PlannerConfig::from_file(&path)
+            .map(|c| c.validate(&path.display().to_string()))
+            .and_then(|r| r)
+            .expect_err(bad)
+            .to_string();
+        assert!(
+            err.contains("time_budget") && err.contains("bad.toml"),
+            "{err}"
+        );
+    }
+    crate::common::remove(&dir);
+}
