@@ -197,7 +197,8 @@ impl Planner {
         config.sampling.validate()?;
         device.validate()?;
         let mut feasibility = config.feasibility;
-        if config.feasibility_mode == FeasibilityMode::CheapestFirst {
+        if config.feasibility_mode == FeasibilityMode::CheapestFirst || config.time_budget.is_some()
+        {
             // only pass or fail matters: stop a candidate at its first failure
             feasibility.count_all_reasons = false;
         }
