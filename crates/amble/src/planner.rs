@@ -148,6 +148,7 @@ pub struct Planner {
     /// (what [`PlannerConfig::time_budget`] expects them to take again).
     last_refinement_s: Option<f64>,
     last_polish_s: Option<f64>,
+    last_conversion_s: f64,
     /// The pool of [`PlannerConfig::threads`] (`None`: one thread, the
     /// caller's).
     pool: Option<rayon::ThreadPool>,
@@ -244,6 +245,7 @@ impl Planner {
             momentum,
             last_refinement_s: None,
             last_polish_s: None,
+            last_conversion_s: 0.0,
             config,
             device,
         })
@@ -549,8 +551,13 @@ impl Planner {
         timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - timing.regulation_us;
 
         // 3. momentum-aware refinement (every candidate, batched; under a
-        // time budget only if its last measured time fits)
-        let refine_fits = fits(self.last_refinement_s);
+        // time budget only if its last measured time fits with the
+        // conversion after it and a quarter of the budget left for the
+        // selection)
+        let refine_fits = fits(
+            self.last_refinement_s
+                .map(|r| r + self.last_conversion_s + 0.25 * cfg.time_budget.unwrap_or(0.0)),
+        );
         if cfg.method.refines() && !self.batch.is_empty() && !refine_fits {
             budget_cut = true;
             self.momentum.skip_refinement();
@@ -585,6 +592,7 @@ impl Planner {
         let t = Instant::now();
         amble_sampling::to_cartesian(&mut self.batch, &world.reference);
         timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
+        self.last_conversion_s = t.elapsed().as_secs_f64();
 
         // 4. feasibility: every candidate, or (CheapestFirst) only the
         // placing of the obstacles here and the candidates after the costs
