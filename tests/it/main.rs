@@ -6,6 +6,7 @@ mod architecture;
 mod closed_loop;
 mod common;
 mod config;
+mod crowd;
 mod fuzz_corpus;
 mod golden;
 mod inspect;

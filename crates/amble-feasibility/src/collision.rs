@@ -355,6 +355,22 @@ impl CollisionWorld {
     /// [`Checker`](crate::Checker) passes the box of the batch's samples
     /// grown by the query radius). Without one the grid spans every part.
     pub fn build(&mut self, world: &World, t0: f64, grid: Grid, region: Option<Region>) {
+        self.build_among(world, None, t0, grid, region);
+    }
+
+    /// [`build`](Self::build) over the obstacles of `world` listed in
+    /// `among` (indices into `world.obstacles`, e.g. from
+    /// [`agents_near`](crate::agents_near) over the region and the
+    /// horizon); `None`: every obstacle. An obstacle left out is never
+    /// placed, not even at one instant: that is the agents' broad phase.
+    pub fn build_among(
+        &mut self,
+        world: &World,
+        among: Option<&[usize]>,
+        t0: f64,
+        grid: Grid,
+        region: Option<Region>,
+    ) {
         self.refresh_parts(&world.obstacles);
         self.t0 = t0;
         self.dt_sub = grid.dt / self.substeps as f64;
@@ -368,7 +384,14 @@ impl CollisionWorld {
         for j in 0..self.instants {
             let mut all = Aabb::new_invalid();
             let t = self.time(j);
-            for (obstacle, range) in world.obstacles.iter().zip(&self.part_ranges) {
+            let every = (0..world.obstacles.len()).filter(|_| among.is_none());
+            let indices = among.into_iter().flatten().copied().chain(every);
+            for o in indices {
+                let (Some(obstacle), Some(range)) =
+                    (world.obstacles.get(o), self.part_ranges.get(o))
+                else {
+                    continue;
+                };
                 let Some(state) = obstacle.state_at(t) else {
                     continue;
                 };
@@ -636,13 +659,39 @@ impl Default for CollisionWorld {
 /// no area. Allocates; meant for metrics, not for the hot loop.
 #[must_use]
 pub fn clearance(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> f64 {
+    nearest_obstacle(world, footprint, pose, t).distance
+}
+
+/// The result of [`nearest_obstacle`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nearest {
+    /// Footprint–obstacle distance `c` of [`clearance`], m.
+    pub distance: f64,
+    /// Id ([`Obstacle::id`]) of the obstacle at that distance (the first in
+    /// the world's order among equals, so the one touched first when
+    /// several touch); `None` when no obstacle is present or the footprint
+    /// has no area.
+    pub id: Option<i64>,
+}
+
+/// [`clearance`] together with the obstacle that sets it: at a collision
+/// (`distance` 0) the obstacle the device touches. Allocates; meant for
+/// metrics, not for the hot loop.
+#[must_use]
+pub fn nearest_obstacle(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> Nearest {
     let pts: Vec<Vector> = footprint.iter().map(|p| Vector::new(p[0], p[1])).collect();
     let Some(polygon) = ConvexPolygon::from_convex_hull(&pts) else {
-        return f64::NAN;
+        return Nearest {
+            distance: f64::NAN,
+            id: None,
+        };
     };
     let fp_pose = to_pose(&pose);
     let mut parts = Vec::new();
-    let mut best = f64::INFINITY;
+    let mut best = Nearest {
+        distance: f64::INFINITY,
+        id: None,
+    };
     for o in &world.obstacles {
         let Some(state) = o.state_at(t) else {
             continue;
@@ -655,7 +704,12 @@ pub fn clearance(world: &World, footprint: &[[f64; 2]], pose: Pose, t: f64) -> f
         for part in &parts {
             let d = distance(&fp_pose, &polygon, &(body * part.local), part.shape.shape())
                 .map_or(0.0, |r| r.distance);
-            best = best.min(d);
+            if d < best.distance {
+                best = Nearest {
+                    distance: d,
+                    id: Some(o.id),
+                };
+            }
         }
     }
     best

@@ -201,6 +201,11 @@ pub struct Plan {
     pub fallback: bool,
     /// Stage timing.
     pub timing: StageTiming,
+    /// Whether [`PlannerConfig::time_budget`](crate::PlannerConfig::time_budget)
+    /// cut the cycle short (a stage skipped, or candidates left unevaluated
+    /// that could have been cheaper than the one returned). Always `false`
+    /// without a budget.
+    pub budget_cut: bool,
 }
 
 impl Default for Plan {
@@ -221,6 +226,7 @@ impl Default for Plan {
             low_speed: true,
             fallback: false,
             timing: StageTiming::default(),
+            budget_cut: false,
         }
     }
 }
