@@ -177,6 +177,15 @@ pub struct PlannerConfig {
     pub task: crate::task::TaskConfig,
     /// Slow-down on irregular surface, `v_des(β) = v_nom (1 − γ β)`.
     pub surface_gamma: f64,
+    /// Proposed method: the pace cue reads `β` at the cycle's start `s0`
+    /// for the whole horizon (true, a departure kept until issue 12) or at
+    /// each iterate's own `s` (false, the paper's `β(s(t))`, the default).
+    /// Measured on both sets (docs/FIDELITY.md): on campus_walkway (tuning)
+    /// `jerk_long` p95 0.192 either way, acceleration peak 0.265 (true)
+    /// against 0.217 (false); on gravel_patch (report) p95 0.210 against
+    /// 0.190 and peak 0.263 against 0.232; the boundary jerk jump 10 %
+    /// lower with true. The departure did not pay, so it went.
+    pub surface_at_start: bool,
     /// Proposed method: while the device is below its pace, the momentum
     /// objective's pace cue aims at a start-up ramp
     /// ([`amble_world::SpeedUpProfile`] from the cycle's start, rising at
@@ -236,6 +245,7 @@ impl Default for PlannerConfig {
             interaction: crate::proposed::InteractionConfig::default(),
             task: crate::task::TaskConfig::default(),
             surface_gamma: 0.5,
+            surface_at_start: false,
             pace_ramp: 0.6,
             polish: true,
             feasibility_mode: FeasibilityMode::All,

@@ -25,6 +25,10 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
         "1; slow-down on irregular surface, v_des(beta) = v_nom (1 - gamma beta), in [0, 1]",
     ),
     (
+        "surface_at_start",
+        "bool; the proposed method's pace cue reads beta at the cycle's start for the whole horizon (true) or at each sample's own s (false, the paper's beta(s(t)))",
+    ),
+    (
         "pace_ramp",
         "share of a_max in [0, 1]; below its pace the proposed method's pace cue aims at a start-up ramp rising at min(pace_ramp a_max, regulation.comfort_accel) with a 1 s onset; 0 = off",
     ),

@@ -134,25 +134,23 @@ struct WorldEnv<'a> {
     ramp: Option<SpeedUpProfile>,
     /// `1/σ_r` of the interaction ramp.
     inv_sigma_r: f64,
+    /// `β` read at `s0` for the whole horizon
+    /// ([`PlannerConfig::surface_at_start`]) rather than at each `s`.
+    surface_at_start: bool,
 }
 
 impl Environment for WorldEnv<'_> {
-    /// `v_des(β(s0))`: the pace of the surface under the device at the
-    /// cycle's start, for every step, the same `v_des` the regulation's
-    /// nominal motion ramps toward. With `β` at each iterate's own `s`, the
-    /// cue and the lattice reference disagreed whenever a surface change
-    /// entered the horizon: the selection dipped early, recovered and
-    /// dipped again (campus_walkway, speed-bump zone): executed `jerk_long`
-    /// median 0.0009 and IQR 0.033 m/s³, against 0.0001 and 0.0094 with
-    /// the pace at `s0` (measured with `lambda_j` 0.2 and `w_terminal` 10,
-    /// the other weights as the defaults). The device then slows on the
-    /// rough surface rather than before it.
+    /// `v_des(β(s))` at the iterate's own `s` (the paper's `β(s(t))`), or
+    /// at the cycle's start `s0` with
+    /// [`PlannerConfig::surface_at_start`]; capped below the pace by the
+    /// start-up ramp ([`PlannerConfig::pace_ramp`]).
     ///
     /// Where the task asks for a stop, the pace is capped by the stop's
     /// profile at the iterate's own `s` ([`StopProfile::speed_cap`]), so
     /// the cue brakes toward the stop rather than pushing past it.
     fn v_des(&self, s: f64) -> f64 {
-        let pace = (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(self.s0))).max(0.0);
+        let at = if self.surface_at_start { self.s0 } else { s };
+        let pace = (self.v_nom * (1.0 - self.gamma * self.world.surface.beta(at))).max(0.0);
         let pace = match &self.ramp {
             Some(ramp) => pace.min(ramp.speed_cap(s)),
             None => pace,
@@ -570,6 +568,7 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            surface_at_start: cfg.surface_at_start,
             stop: self.stop,
             ramp: self.ramp,
         };
@@ -643,6 +642,7 @@ impl Proposed {
             sigma2: &self.sigma2,
             interaction: cfg.interaction,
             inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            surface_at_start: cfg.surface_at_start,
             stop: self.stop,
             ramp: self.ramp,
         };
@@ -845,6 +845,7 @@ mod tests {
             stop: None,
             ramp: None,
             inv_sigma_r: 1.0 / ic.sigma_r,
+            surface_at_start: true,
         };
         env.interaction(0, p, v_dev)
     }

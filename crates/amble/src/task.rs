@@ -33,8 +33,13 @@ pub struct TaskConfig {
     /// Share `∈ (0, 1]` of the device's braking limit used to come to rest
     /// at a destination or before the route's end (the stop's `a_b`,
     /// [`StopProfile`]); its jerk is the same share of the longitudinal
-    /// jerk limit (twice `a_b` per second without one). Default 0.5: the
-    /// walker stops at 0.25 m/s², within its 0.5 m/s² comfort limit.
+    /// jerk limit (twice `a_b` per second without one). Default 0.4 (was
+    /// 0.5), chosen on the tuning set: the walker stops at 0.2 m/s²; with
+    /// 0.5 the proposed method's `jerk_long` p95 on campus_walkway /
+    /// corridor_pedestrians / junction_turn was 0.192 / 0.126 / 0.155 m/s³
+    /// and its acceleration peak on corridor_pedestrians 0.236 m/s² (its
+    /// braking into the stop), with 0.4 0.181 / 0.112 / 0.122 and 0.207;
+    /// the baseline's within ±0.007, every goal reached at most 0.3 s later.
     pub stop_decel_share: f64,
     /// Add stopping candidates (`(s_stop, 0, 0)` at every horizon) to the
     /// baseline's grid while a stop is within reach: the peer's grid has
@@ -47,7 +52,7 @@ impl Default for TaskConfig {
     fn default() -> Self {
         Self {
             desired_speed: DesiredSpeedRule::Pace,
-            stop_decel_share: 0.5,
+            stop_decel_share: 0.4,
             stop_candidates: true,
         }
     }
