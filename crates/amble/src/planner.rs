@@ -1166,17 +1166,7 @@ fn budgeted_selection(
         if !(total.is_finite() && best.is_none_or(|(_, b)| total < b)) {
             continue;
         }
-        let mut set = checker.check_candidate(batch, world, i);
-        if beyond(batch, i, hard_end) {
-            set.insert(amble_feasibility::Reason::Collision);
-        }
-        report.per_candidate[i] = set;
-        checked[i] = true;
-        for r in set.iter() {
-            report.counts[r.index()] += 1;
-        }
-        if set.is_empty() {
-            report.feasible += 1;
+        if check_one(checker, batch, world, i, hard_end, report, checked) {
             best = Some((i, total));
         }
     }
@@ -1244,17 +1234,7 @@ fn cheapest_feasible(
     order.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
     order.sort_unstable_by(|&a, &b| costs[a].total.total_cmp(&costs[b].total).then(a.cmp(&b)));
     for &i in order.iter() {
-        let mut set = checker.check_candidate(batch, world, i);
-        if beyond(batch, i, hard_end) {
-            set.insert(amble_feasibility::Reason::Collision);
-        }
-        report.per_candidate[i] = set;
-        checked[i] = true;
-        for r in set.iter() {
-            report.counts[r.index()] += 1;
-        }
-        if set.is_empty() {
-            report.feasible += 1;
+        if check_one(checker, batch, world, i, hard_end, report, checked) {
             return Some((i, costs[i].total));
         }
     }
@@ -1263,6 +1243,34 @@ fn cheapest_feasible(
 
 /// Whether candidate `c` reaches past `hard_end` (the route's hard end,
 /// [`crate::task::hard_end`]) anywhere on the grid, padding included.
+/// Checks candidate `i` alone (its reasons, and reaching past the hard end
+/// as a collision), records it in `report` and `checked`; `true` if it is
+/// feasible.
+fn check_one(
+    checker: &Checker,
+    batch: &CandidateBatch,
+    world: &World,
+    i: usize,
+    hard_end: f64,
+    report: &mut FeasibilityReport,
+    checked: &mut [bool],
+) -> bool {
+    let mut set = checker.check_candidate(batch, world, i);
+    if beyond(batch, i, hard_end) {
+        set.insert(amble_feasibility::Reason::Collision);
+    }
+    report.per_candidate[i] = set;
+    checked[i] = true;
+    for r in set.iter() {
+        report.counts[r.index()] += 1;
+    }
+    let feasible = set.is_empty();
+    if feasible {
+        report.feasible += 1;
+    }
+    feasible
+}
+
 pub(crate) fn beyond(batch: &CandidateBatch, c: usize, hard_end: f64) -> bool {
     batch.s[batch.row(c)].iter().any(|&s| s > hard_end + 1e-9)
 }
