@@ -268,7 +268,7 @@ mod tests {
         let cfg = TaskConfig::default();
         let near = stop_profile(&cfg, &walker, Some(50.0), end, 48.0, 1.4, 3.0).unwrap();
         assert!((near.s_stop - 50.0).abs() < 1e-12);
-        assert!((near.decel - 0.5 * walker.limits.brake_limit()).abs() < 1e-12);
+        assert!((near.decel - cfg.stop_decel_share * walker.limits.brake_limit()).abs() < 1e-12);
         let at_end = stop_profile(&cfg, &walker, Some(150.0), end, 95.0, 1.4, 3.0).unwrap();
         assert!((at_end.s_stop - end).abs() < 1e-12);
         assert!(stop_profile(&cfg, &walker, None, end, 10.0, 1.4, 3.0).is_none());
