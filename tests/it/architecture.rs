@@ -240,3 +240,57 @@ fn the_facade_without_default_features_has_no_scenario_loaders() {
     let full = tree(&[]);
     assert!(full.contains("amble-scenario") && full.contains("roxmltree"));
 }
+
+/// Every `.rs` file under `dir`, recursively.
+fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() && p.file_name().is_some_and(|n| n != "target") {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// One percentile definition in the workspace (issue 14): the linear
+/// interpolation of `amble_eval::metrics::quantile_sorted`. Any other
+/// function named like a quantile or a median must call it.
+#[test]
+fn there_is_one_quantile_definition() {
+    let root = root();
+    let mut files = Vec::new();
+    for d in ["crates", "xtask", "tests"] {
+        rust_files(&root.join(d), &mut files);
+    }
+    let home = root.join("crates/amble-eval/src/metrics.rs");
+    let mut offenders = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let t = line.trim_start();
+            let named = ["fn quantile", "fn percentile", "fn median", "fn p95"]
+                .iter()
+                .any(|n| t.starts_with(n) || t.starts_with(&format!("pub {n}")));
+            if !named || *f == home {
+                continue;
+            }
+            // the body: up to the line that closes it at this indent
+            let indent = line.len() - t.len();
+            let close = format!("{}}}", " ".repeat(indent));
+            let end = lines[i..]
+                .iter()
+                .position(|l| l.trim_end() == close)
+                .map_or(lines.len(), |k| i + k);
+            let body = lines[i..=end.min(lines.len() - 1)].join("\n");
+            if !(body.contains("quantile_sorted") || body.contains("metrics::median")) {
+                offenders.push(format!("{}:{}", f.display(), i + 1));
+            }
+        }
+    }
+    assert!(offenders.is_empty(), "quantiles of their own: {offenders:?}");
+}

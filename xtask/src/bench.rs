@@ -189,17 +189,23 @@ struct Report {
     time_budget: Vec<BudgetRun>,
 }
 
+/// The median by the workspace's one quantile
+/// ([`amble_eval::metrics::median`]); NaN for no values.
 fn median(v: &mut [f64]) -> f64 {
-    quantile(v, 0.5)
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    amble_eval::metrics::median(v)
 }
 
+/// The workspace's one quantile ([`amble_eval::metrics::quantile_sorted`],
+/// linear interpolation) of `v`, sorted in place; NaN for no values.
 fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
     v.sort_by(f64::total_cmp);
-    let i = ((v.len() - 1) as f64 * q).round() as usize;
-    v[i]
+    amble_eval::metrics::quantile_sorted(v, q)
 }
 
 /// Closed loop at the default density: every step's input.

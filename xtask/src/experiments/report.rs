@@ -166,18 +166,10 @@ fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
+/// The median by the workspace's one quantile
+/// ([`amble_eval::metrics::median`]); `None` for no values.
 fn median(v: &[f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let mut a = v.to_vec();
-    a.sort_by(f64::total_cmp);
-    let n = a.len();
-    Some(if n % 2 == 1 {
-        a[n / 2]
-    } else {
-        0.5 * (a[n / 2 - 1] + a[n / 2])
-    })
+    (!v.is_empty()).then(|| amble_eval::metrics::median(v))
 }
 
 impl Input {
