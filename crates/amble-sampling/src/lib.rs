@@ -28,6 +28,7 @@ mod cluster;
 mod error;
 mod eval;
 mod poly;
+mod row;
 
 pub use batch::{CandidateBatch, CandidateMeta, Grid, LateralMode};
 pub use cluster::{

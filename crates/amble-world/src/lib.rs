@@ -8,11 +8,13 @@
 use amble_path::{CartesianState, ReferencePath};
 
 mod builder;
+mod extent;
 
 pub use builder::{
     AgentMotion, BuildError, BuildResult, MAX_COORD, TrackedAgent, Widths, WorldBuilder,
     corridor_from_widths, goal_region,
 };
+pub use extent::{DeviceOnPath, PathBlockage, PathExtent, path_extent};
 
 /// A pose in the plane: position (m) and heading (rad).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -515,6 +517,19 @@ impl Corridor {
     pub fn centre(&self, s: f64) -> f64 {
         let (r, l) = self.bounds(s);
         0.5 * (r + l)
+    }
+
+    /// The band the device centre may use at `s`: the corridor narrowed
+    /// by `margin` on each side, `(d_right(s) + margin, d_left(s) − margin)`
+    /// (a single line where the two meet), or `None` where the corridor is
+    /// narrower than `2·margin`. What to do there is the caller's: the
+    /// baseline's grid samples a thin band at the [`centre`](Self::centre),
+    /// the momentum objective's bounds close on it.
+    #[must_use]
+    pub fn narrowed(&self, s: f64, margin: f64) -> Option<(f64, f64)> {
+        let (r, l) = self.bounds(s);
+        let (lo, hi) = (r + margin, l - margin);
+        (lo <= hi).then_some((lo, hi))
     }
 
     /// Width `d_left − d_right` at `s`.

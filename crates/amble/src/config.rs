@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+pub use amble_select::{CostWeights, PredictionConfig};
+
 /// Which planner runs (ALGORITHM.md §0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -63,35 +65,6 @@ impl std::str::FromStr for Method {
     }
 }
 
-/// The peer's cost weights (Frenetix default configuration).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CostWeights {
-    /// Squared longitudinal jerk integral `∫ s⃛² dt`.
-    pub jerk_long: f64,
-    /// Squared lateral jerk integral `∫ d⃛² dt`.
-    pub jerk_lat: f64,
-    /// `‖v_tail − v_des‖₂ + (v_N − v_des)²`, `v_tail` the last ⌊(N+1)/2⌋
-    /// samples (Eigen's `tail(n/2)` in the peer).
-    pub velocity_offset: f64,
-    /// `(Σ|d_k| + 5|d_N|)/(N + 1 + 4)`, d measured from the reference path.
-    pub distance_to_reference: f64,
-    /// Collision-probability proxy against predicted obstacles.
-    pub prediction: f64,
-}
-
-impl Default for CostWeights {
-    fn default() -> Self {
-        Self {
-            jerk_long: 0.2,
-            jerk_lat: 0.2,
-            velocity_offset: 1.0,
-            distance_to_reference: 5.0,
-            prediction: 0.2,
-        }
-    }
-}
-
 /// Where the baseline's lateral terminal offsets are sampled.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -109,24 +82,63 @@ pub enum LateralRange {
     Corridor,
 }
 
-/// The prediction (collision-probability) cost, shared by all methods.
+/// Bounded interaction force (paper eq. (int_main)):
+/// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
+/// with r the gap between the device's bounding disc and the obstacle's;
+/// its longitudinal component is scaled by
+/// [`longitudinal_share`](Self::longitudinal_share). Also holds the
+/// proximity ramp of the robustness term's uncertainty `σ²(t_k)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct PredictionConfig {
-    /// Position uncertainty of a prediction at t0, m.
-    pub sigma0: f64,
-    /// Its growth rate, m/s.
-    pub sigma_rate: f64,
-    /// Obstacles farther than this from the device are ignored, m.
+pub struct InteractionConfig {
+    /// Bound ᾱ of the specific force, m/s². Default 0.1 (was 0.5): the
+    /// force is on for every pass at the clearances the corridors allow
+    /// (a bollard passed with a 0.25 m gap gets half of ᾱ), and with 0.5
+    /// its lateral push made the walker weave: `jerk_lat` median 0.057 m/s³
+    /// on campus_walkway (the baseline's 0.053) and `jerk_jump_mean` 0.011
+    /// on junction_turn (the baseline's 0.0042), against 0.024 and 0.0037
+    /// with 0.1; it widens the clearances (0.37 m vs 0.23 m on campus).
+    pub alpha_max: f64,
+    /// Gap at which the force is half its bound, m.
+    pub r0: f64,
+    /// Width of the logistic ramp, m.
+    pub sigma_r: f64,
+    /// Closing-speed gain c, s/m.
+    pub closing_gain: f64,
+    /// Obstacles farther than this are ignored, m.
     pub radius: f64,
+    /// Gap `r_u` between the device's expected position and a moving
+    /// agent's predicted one at which the agent's prediction uncertainty
+    /// counts half in `σ²(t_k)` of the robustness term, m: `σ²(t_k) =
+    /// (σ0 + σ̇ t_k)² · max_j σ((r_u − gap_jk)/σ_u)`. Default 1 (not tuned):
+    /// an agent counts once
+    /// its disc comes within about a metre of the device's, a little beyond
+    /// the interaction's `r0`.
+    pub uncertainty_r0: f64,
+    /// Width of that logistic ramp, m. Default 0.25 (as `sigma_r`).
+    pub uncertainty_sigma_r: f64,
+    /// Share `∈ [0, 1]` of the force's longitudinal component that acts
+    /// (1: eq. (int_main) as written; 0: the force only steers). Default 0:
+    /// the longitudinal part brakes toward every obstacle ahead and pushes
+    /// past it, though the candidates' collision check already keeps the
+    /// gap; slowing near agents is the robustness term's job. With 1 the
+    /// walker's speed swung 0.75–0.95 m/s around each bollard (ᾱ = 0.5) and
+    /// even with ᾱ = 0.1 the `jerk_long` median on campus_walkway was
+    /// 0.0042 m/s³ (0.00002 with 0; the baseline's 0.0004).
+    pub longitudinal_share: f64,
 }
 
-impl Default for PredictionConfig {
+impl Default for InteractionConfig {
     fn default() -> Self {
         Self {
-            sigma0: 0.2,
-            sigma_rate: 0.3,
-            radius: 15.0,
+            alpha_max: 0.1,
+            r0: 0.8,
+            sigma_r: 0.25,
+            closing_gain: 0.5,
+            radius: 8.0,
+            uncertainty_r0: 1.0,
+            uncertainty_sigma_r: 0.25,
+            longitudinal_share: 0.0,
         }
     }
 }
@@ -171,10 +183,10 @@ pub struct PlannerConfig {
     /// Momentum-aware optimisation (proposed, momentum_only).
     pub momentum: amble_momentum::MomentumConfig,
     /// Interaction force of obstacles in the momentum objective.
-    pub interaction: crate::proposed::InteractionConfig,
+    pub interaction: InteractionConfig,
     /// The task: desired-speed rule, stops at a destination and before the
     /// route's end.
-    pub task: crate::task::TaskConfig,
+    pub task: amble_select::TaskConfig,
     /// Slow-down on irregular surface, `v_des(β) = v_nom (1 − γ β)`.
     pub surface_gamma: f64,
     /// Proposed method: the pace cue reads `β` at the cycle's start `s0`
@@ -242,8 +254,8 @@ impl Default for PlannerConfig {
             prediction: PredictionConfig::default(),
             regulation: amble_regulation::RegulationConfig::default(),
             momentum: amble_momentum::MomentumConfig::default(),
-            interaction: crate::proposed::InteractionConfig::default(),
-            task: crate::task::TaskConfig::default(),
+            interaction: InteractionConfig::default(),
+            task: amble_select::TaskConfig::default(),
             surface_gamma: 0.5,
             surface_at_start: false,
             pace_ramp: 0.6,
@@ -362,66 +374,6 @@ impl PlannerConfig {
             source,
         })?;
         Self::from_toml_str(&text, &path.display().to_string())
-    }
-
-    /// Checks every field: the planner-level values here, then each
-    /// section's own checks, the divisors and the size of a cycle
-    /// (`config_check.rs`). Called by [`Planner::new`](crate::Planner::new)
-    /// and by the TOML readers.
-    ///
-    /// # Errors
-    /// [`ConfigError::Invalid`] naming the first bad field by its dotted
-    /// name.
-    pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
-        let bad = |field: &str, value, reason| {
-            Err(ConfigError::Invalid {
-                path: source.to_string(),
-                field: field.to_string(),
-                value,
-                reason,
-            })
-        };
-        if self.threads > MAX_THREADS {
-            return bad("threads", self.threads as f64, "must be at most 256");
-        }
-        if !(self.pace_ramp.is_finite() && (0.0..=1.0).contains(&self.pace_ramp)) {
-            return bad("pace_ramp", self.pace_ramp, "must be in [0, 1]");
-        }
-        if let Some(b) = self.time_budget
-            && !(b.is_finite() && b > 0.0 && b <= 60.0)
-        {
-            return bad("time_budget", b, "must be in (0, 60] s");
-        }
-        if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
-            return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");
-        }
-        for (field, value) in [
-            ("cost.jerk_long", self.cost.jerk_long),
-            ("cost.jerk_lat", self.cost.jerk_lat),
-            ("cost.velocity_offset", self.cost.velocity_offset),
-            (
-                "cost.distance_to_reference",
-                self.cost.distance_to_reference,
-            ),
-            ("cost.prediction", self.cost.prediction),
-            ("prediction.sigma0", self.prediction.sigma0),
-            ("prediction.sigma_rate", self.prediction.sigma_rate),
-            ("prediction.radius", self.prediction.radius),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return bad(field, value, "must be finite and >= 0");
-            }
-        }
-        let share = self.task.stop_decel_share;
-        if !(share.is_finite() && share > 0.0 && share <= 1.0) {
-            return bad("task.stop_decel_share", share, "must be in (0, 1]");
-        }
-        if let LateralRange::Fixed { min, max } = self.lateral
-            && !(min.is_finite() && max.is_finite() && min < max)
-        {
-            return bad("lateral.min", min, "need finite min < max");
-        }
-        crate::config_check::sections(self, source)
     }
 
     /// A stable 64-bit FNV-1a hash of the configuration's JSON form (hex),

@@ -1,9 +1,9 @@
-//! The checks of [`PlannerConfig::validate`] beyond the planner-level
-//! fields: each layer's own `validate`, its error re-named with the
-//! section (`regulation.rho`), the interaction and prediction divisors,
-//! and the bounds on a cycle's size.
+//! [`PlannerConfig::validate`]: the planner-level fields, then each
+//! layer's own `validate`, its error re-named with the section
+//! (`regulation.rho`), the interaction and prediction divisors, and the
+//! bounds on a cycle's size.
 
-use crate::config::{ConfigError, PlannerConfig};
+use crate::config::{ConfigError, LateralRange, MAX_THREADS, PlannerConfig};
 
 /// Most grid steps of a plan (`sampling.horizon / sampling.dt`).
 pub const MAX_STEPS: f64 = 2000.0;
@@ -20,21 +20,98 @@ pub const MAX_CANDIDATES: usize = 100_000;
 const MAX_PASSES: usize = 20;
 const MAX_POLISH_ITER: u32 = 10_000;
 
-fn invalid(source: &str, field: String, value: f64, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid {
-        path: source.to_string(),
-        field,
-        value,
-        reason,
+/// A bad field: its dotted name, its value and what is required.
+type Bad = (String, f64, &'static str);
+
+fn bad(field: impl Into<String>, value: f64, reason: &'static str) -> Result<(), Bad> {
+    Err((field.into(), value, reason))
+}
+
+impl PlannerConfig {
+    /// Checks every field: the planner-level values here, then each
+    /// section's own checks, the divisors and the size of a cycle
+    /// (`config_check.rs`). Called by [`Planner::new`](crate::Planner::new)
+    /// and by the TOML readers.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad field by its dotted
+    /// name.
+    pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
+        let bad = |field: &str, value, reason| {
+            Err(ConfigError::Invalid {
+                path: source.to_string(),
+                field: field.to_string(),
+                value,
+                reason,
+            })
+        };
+        if self.threads > MAX_THREADS {
+            return bad("threads", self.threads as f64, "must be at most 256");
+        }
+        if !(self.pace_ramp.is_finite() && (0.0..=1.0).contains(&self.pace_ramp)) {
+            return bad("pace_ramp", self.pace_ramp, "must be in [0, 1]");
+        }
+        if let Some(b) = self.time_budget
+            && !(b.is_finite() && b > 0.0 && b <= 60.0)
+        {
+            return bad("time_budget", b, "must be in (0, 60] s");
+        }
+        if !(self.surface_gamma.is_finite() && (0.0..=1.0).contains(&self.surface_gamma)) {
+            return bad("surface_gamma", self.surface_gamma, "must be in [0, 1]");
+        }
+        for (field, value) in [
+            ("cost.jerk_long", self.cost.jerk_long),
+            ("cost.jerk_lat", self.cost.jerk_lat),
+            ("cost.velocity_offset", self.cost.velocity_offset),
+            (
+                "cost.distance_to_reference",
+                self.cost.distance_to_reference,
+            ),
+            ("cost.prediction", self.cost.prediction),
+            ("prediction.sigma0", self.prediction.sigma0),
+            ("prediction.sigma_rate", self.prediction.sigma_rate),
+            ("prediction.radius", self.prediction.radius),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(field, value, "must be finite and >= 0");
+            }
+        }
+        let share = self.task.stop_decel_share;
+        if !(share.is_finite() && share > 0.0 && share <= 1.0) {
+            return bad("task.stop_decel_share", share, "must be in (0, 1]");
+        }
+        if let LateralRange::Fixed { min, max } = self.lateral
+            && !(min.is_finite() && max.is_finite() && min < max)
+        {
+            return bad("lateral.min", min, "need finite min < max");
+        }
+        sections(self, source)
     }
 }
 
-/// Every section's checks (see the [module docs](self)).
+/// Every section's checks (see the [module docs](self)), in the order a
+/// file is read: the grid, the layers' own checks, the size of a cycle,
+/// the divisors.
 ///
 /// # Errors
 /// [`ConfigError::Invalid`] naming the first bad field by its dotted name.
-pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigError> {
-    let bad = |field: String, value: f64, reason| Err(invalid(source, field, value, reason));
+fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigError> {
+    grid(cfg)
+        .and_then(|()| feasibility_and_regulation(cfg))
+        .and_then(|()| momentum(cfg))
+        .and_then(|()| size(cfg))
+        .and_then(|()| divisors(cfg))
+        .map_err(|(field, value, reason)| ConfigError::Invalid {
+            path: source.to_string(),
+            field,
+            value,
+            reason,
+        })
+}
+
+/// `sampling`: its own checks, and a horizon of at most [`MAX_STEPS`]
+/// whole steps.
+fn grid(cfg: &PlannerConfig) -> Result<(), Bad> {
     if let Err(amble_sampling::Error::InvalidConfig {
         name,
         value,
@@ -46,18 +123,24 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
     let steps = cfg.sampling.horizon / cfg.sampling.dt;
     if steps > MAX_STEPS {
         return bad(
-            "sampling.horizon".into(),
+            "sampling.horizon",
             cfg.sampling.horizon,
             "at most 2000 steps of sampling.dt",
         );
     }
     if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
         return bad(
-            "sampling.horizon".into(),
+            "sampling.horizon",
             cfg.sampling.horizon,
             "must be a whole number of sampling.dt steps (the grid would round it)",
         );
     }
+    Ok(())
+}
+
+/// `feasibility` and `regulation`: their own checks, and the regulation's
+/// horizons within the sampling horizon.
+fn feasibility_and_regulation(cfg: &PlannerConfig) -> Result<(), Bad> {
     if let Err(e) = cfg.feasibility.validate() {
         return match e {
             amble_feasibility::Error::InvalidConfig {
@@ -65,7 +148,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
                 value,
                 expected,
             } => bad(format!("feasibility.{name}"), value, expected),
-            _ => bad("feasibility".into(), f64::NAN, "invalid"),
+            _ => bad("feasibility", f64::NAN, "invalid"),
         };
     }
     if let Err(e) = cfg.regulation.validate() {
@@ -85,7 +168,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
                 value,
                 "need 1..=65535 finite T > 0",
             ),
-            _ => bad("regulation".into(), f64::NAN, "invalid"),
+            _ => bad("regulation", f64::NAN, "invalid"),
         };
     }
     for (i, &t) in cfg.regulation.horizons.iter().enumerate() {
@@ -97,6 +180,12 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
             );
         }
     }
+    Ok(())
+}
+
+/// `momentum`: its own checks, and at most [`MAX_PASSES`] passes and
+/// [`MAX_POLISH_ITER`] polish iterations.
+fn momentum(cfg: &PlannerConfig) -> Result<(), Bad> {
     if let Err(e) = cfg.momentum.validate() {
         return match e {
             amble_momentum::Error::InvalidParameter {
@@ -104,7 +193,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
                 value,
                 expected,
             } => bad(format!("momentum.{name}"), value, expected),
-            _ => bad("momentum".into(), f64::NAN, "invalid"),
+            _ => bad("momentum", f64::NAN, "invalid"),
         };
     }
     for (field, value) in [
@@ -112,16 +201,21 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
         ("momentum.polish_passes", cfg.momentum.polish_passes),
     ] {
         if value > MAX_PASSES {
-            return bad(field.into(), value as f64, "must be at most 20");
+            return bad(field, value as f64, "must be at most 20");
         }
     }
     if cfg.momentum.polish_max_iter > MAX_POLISH_ITER {
         return bad(
-            "momentum.polish_max_iter".into(),
+            "momentum.polish_max_iter",
             f64::from(cfg.momentum.polish_max_iter),
             "must be at most 10000",
         );
     }
+    Ok(())
+}
+
+/// At most [`MAX_CANDIDATES`] candidates a cycle.
+fn size(cfg: &PlannerConfig) -> Result<(), Bad> {
     let candidates = cfg.max_candidates();
     if candidates > MAX_CANDIDATES {
         let field = if cfg.method.regulates() {
@@ -130,14 +224,19 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
             "sampling.level"
         };
         return bad(
-            field.into(),
+            field,
             candidates as f64,
             "a cycle of more than 100 000 candidates (the value is the count)",
         );
     }
+    Ok(())
+}
+
+/// The prediction's and the interaction's divisors and ranges.
+fn divisors(cfg: &PlannerConfig) -> Result<(), Bad> {
     if !(cfg.prediction.sigma0.is_finite() && cfg.prediction.sigma0 > 0.0) {
         return bad(
-            "prediction.sigma0".into(),
+            "prediction.sigma0",
             cfg.prediction.sigma0,
             "must be > 0 (the prediction cost divides by it)",
         );
@@ -149,7 +248,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
         ("interaction.radius", ic.radius),
     ] {
         if !(value.is_finite() && value >= 0.0) {
-            return bad(field.into(), value, "must be finite and >= 0");
+            return bad(field, value, "must be finite and >= 0");
         }
     }
     for (field, value) in [
@@ -157,7 +256,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
         ("interaction.uncertainty_r0", ic.uncertainty_r0),
     ] {
         if !(value.is_finite() && value.abs() <= 1e3) {
-            return bad(field.into(), value, "must be finite, within ±1000 m");
+            return bad(field, value, "must be finite, within ±1000 m");
         }
     }
     for (field, value) in [
@@ -166,7 +265,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
     ] {
         if !(value.is_finite() && value >= 1e-6) {
             return bad(
-                field.into(),
+                field,
                 value,
                 "must be finite and >= 1e-6 (the ramp divides by it)",
             );
@@ -174,7 +273,7 @@ pub(crate) fn sections(cfg: &PlannerConfig, source: &str) -> Result<(), ConfigEr
     }
     if !(ic.longitudinal_share.is_finite() && (0.0..=1.0).contains(&ic.longitudinal_share)) {
         return bad(
-            "interaction.longitudinal_share".into(),
+            "interaction.longitudinal_share",
             ic.longitudinal_share,
             "must be in [0, 1]",
         );

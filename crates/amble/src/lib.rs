@@ -4,7 +4,9 @@
 //! optimisation, and the peer's baseline (Frenetix) beside it.
 //!
 //! This facade re-exports each layer as a module and adds only the wiring:
-//! [`Planner`] runs one planning cycle (ALGORITHM.md §0).
+//! [`PlannerConfig`] gathers every layer's settings, [`Planner`] runs one
+//! planning cycle (ALGORITHM.md §0) by calling the layers in turn, and
+//! [`Session`] drives it from a device's measurements.
 //!
 //! A device builds its world from live data and drives a [`Session`],
 //! which keeps the previous plan and chooses each cycle's start state
@@ -49,12 +51,11 @@
 mod config;
 mod config_check;
 pub mod config_doc;
-mod cost;
+mod error;
 mod plan;
 mod planner;
 mod proposed;
 mod session;
-pub mod task;
 
 pub use amble_device as device;
 pub use amble_feasibility as feasibility;
@@ -64,18 +65,21 @@ pub use amble_regulation as regulation;
 pub use amble_sampling as sampling;
 #[cfg(feature = "scenario")]
 pub use amble_scenario as scenario;
+pub use amble_select as select;
+pub use amble_select::task;
 pub use amble_world as world;
 
 pub use config::{
-    ConfigError, CostWeights, FeasibilityMode, LateralRange, MAX_THREADS, Method, PlannerConfig,
-    PredictionConfig,
+    ConfigError, CostWeights, FeasibilityMode, InteractionConfig, LateralRange, MAX_THREADS,
+    Method, PlannerConfig, PredictionConfig,
 };
 pub use config_check::{MAX_CANDIDATES, MAX_STEPS};
+pub use error::{PlanError, PlannerError};
 pub use plan::{
-    CandidateRecord, CostTerms, Plan, PlanStatus, PolishRecord, StageTiming, TrajectoryPoint,
+    CandidateRecord, CostTerms, Plan, PlanStatus, PlanningState, PolishRecord, StageTiming,
+    TrajectoryPoint,
 };
-pub use planner::{PlanError, Planner, PlannerError, PlanningState};
-pub use proposed::InteractionConfig;
+pub use planner::Planner;
 pub use session::{CycleReport, Measurement, Reinit, Session, SessionError, StartMode, Tolerance};
 
 /// The handful of names most users need.

@@ -1,74 +1,29 @@
-//! What a planning cycle returns: the selected trajectory, every candidate's
-//! record, the cost terms and a status.
+//! What a planning cycle takes ([`PlanningState`]) and returns ([`Plan`]):
+//! the selected trajectory, every candidate's record, the cost terms and a
+//! status.
 
 use amble_feasibility::ReasonSet;
-use amble_path::{CartesianState, FrenetState};
+use amble_path::CartesianState;
+pub use amble_select::{CostTerms, TrajectoryPoint};
 
-/// One sample of a planned trajectory, in both frames.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct TrajectoryPoint {
+/// The input of one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanningState {
     /// Absolute time, s.
     pub t: f64,
-    /// s, m.
-    pub s: f64,
-    /// ṡ, m/s.
-    pub s_d: f64,
-    /// s̈, m/s².
-    pub s_dd: f64,
-    /// s⃛, m/s³.
-    pub s_ddd: f64,
-    /// d, m.
-    pub d: f64,
-    /// ḋ, m/s.
-    pub d_d: f64,
-    /// d̈, m/s².
-    pub d_dd: f64,
-    /// d⃛, m/s³.
-    pub d_ddd: f64,
-    /// d′ = dd/ds.
-    pub d_p: f64,
-    /// d″, 1/m.
-    pub d_pp: f64,
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// θ, rad.
-    pub theta: f64,
-    /// κ, 1/m.
-    pub kappa: f64,
-    /// v, m/s.
-    pub v: f64,
-    /// Tangential a, m/s².
-    pub a: f64,
-}
-
-impl TrajectoryPoint {
-    /// The Cartesian part.
-    #[must_use]
-    pub fn cartesian(&self) -> CartesianState {
-        CartesianState {
-            x: self.x,
-            y: self.y,
-            theta: self.theta,
-            kappa: self.kappa,
-            v: self.v,
-            a: self.a,
-        }
-    }
-
-    /// The Frenet (time-form) part.
-    #[must_use]
-    pub fn frenet(&self) -> FrenetState {
-        FrenetState {
-            s: self.s,
-            s_d: self.s_d,
-            s_dd: self.s_dd,
-            d: self.d,
-            d_d: self.d_d,
-            d_dd: self.d_dd,
-        }
-    }
+    /// The measured Cartesian state.
+    pub cartesian: CartesianState,
+    /// The same state in the Frenet frame, if known exactly (the previous
+    /// plan's sample at `t` in closed loop: exact initial-state continuity).
+    /// `None`: projected from `cartesian`.
+    pub frenet: Option<TrajectoryPoint>,
+    /// Desired (nominal) speed, m/s.
+    pub desired_speed: f64,
+    /// Arc length where the task asks the device to be at rest (a
+    /// destination; [`Planner::stop_at`](crate::Planner::stop_at)), m. `None`: drive on. Either way
+    /// the planner stops before the end of the mapped route
+    /// ([`crate::task::hard_end`]).
+    pub stop_at: Option<f64>,
 }
 
 /// The outcome of a cycle.
@@ -120,27 +75,6 @@ pub struct CandidateRecord {
     pub cost: f64,
     /// Endpoint regulation energy R_ep (0 for the baseline cluster).
     pub r_ep: f64,
-}
-
-/// The cost terms of the selected candidate (weighted values).
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
-pub struct CostTerms {
-    /// Longitudinal jerk term.
-    pub jerk_long: f64,
-    /// Lateral jerk term.
-    pub jerk_lat: f64,
-    /// Velocity offset term.
-    pub velocity_offset: f64,
-    /// Distance-to-reference term.
-    pub distance_to_reference: f64,
-    /// Prediction (collision-probability proxy) term.
-    pub prediction: f64,
-    /// Momentum objective J (proposed method).
-    pub momentum: f64,
-    /// λ_ep R_ep.
-    pub endpoint_regulation: f64,
-    /// Sum.
-    pub total: f64,
 }
 
 /// Wall time of each stage of the cycle, µs.
@@ -236,40 +170,6 @@ impl Plan {
     /// plan's span). `None` for an empty plan.
     #[must_use]
     pub fn sample_at(&self, t: f64) -> Option<TrajectoryPoint> {
-        let first = self.trajectory.first()?;
-        if self.trajectory.len() == 1 || t <= first.t {
-            return Some(*first);
-        }
-        let dt = self.trajectory[1].t - first.t;
-        let pos = (t - first.t) / dt;
-        let i = pos.floor() as usize;
-        if i + 1 >= self.trajectory.len() {
-            return self.trajectory.last().copied();
-        }
-        let w = pos - i as f64;
-        let (a, b) = (&self.trajectory[i], &self.trajectory[i + 1]);
-        if w < 1e-9 {
-            return Some(*a);
-        }
-        let l = |x: f64, y: f64| x + w * (y - x);
-        Some(TrajectoryPoint {
-            t,
-            s: l(a.s, b.s),
-            s_d: l(a.s_d, b.s_d),
-            s_dd: l(a.s_dd, b.s_dd),
-            s_ddd: l(a.s_ddd, b.s_ddd),
-            d: l(a.d, b.d),
-            d_d: l(a.d_d, b.d_d),
-            d_dd: l(a.d_dd, b.d_dd),
-            d_ddd: l(a.d_ddd, b.d_ddd),
-            d_p: l(a.d_p, b.d_p),
-            d_pp: l(a.d_pp, b.d_pp),
-            x: l(a.x, b.x),
-            y: l(a.y, b.y),
-            theta: a.theta + w * amble_path::wrap_angle(b.theta - a.theta),
-            kappa: l(a.kappa, b.kappa),
-            v: l(a.v, b.v),
-            a: l(a.a, b.a),
-        })
+        amble_select::sample_at(&self.trajectory, t)
     }
 }

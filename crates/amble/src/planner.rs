@@ -1,6 +1,8 @@
 //! The planning cycle (ALGORITHM.md §0): sample, (regulate), (refine),
 //! convert, check, cost, select, (polish); emergency stop when nothing is
-//! feasible.
+//! feasible. Each stage is a method of [`Planner`]; the algorithms they
+//! call live in the layer crates (costs, selection and the emergency stop
+//! in `amble-select`).
 
 use std::time::Instant;
 
@@ -8,110 +10,21 @@ use amble_device::{DeviceKind, DeviceModel};
 use amble_feasibility::{Checker, FeasibilityReport, ReasonSet};
 use amble_path::CartesianState;
 use amble_sampling::{
-    BaselineInputs, CandidateBatch, CandidateSpec, FrenetStart, LateralMode, Longitudinal,
-    Terminal, TerminalScratch, baseline_terminals_into,
+    BaselineInputs, CandidateBatch, CandidateSpec, FrenetStart, LateralMode, Terminal,
+    TerminalScratch, baseline_terminals_into,
 };
-use amble_world::{Task, World};
+use amble_select::{
+    CostContext, CostTerms, EmergencyStop, Lazy, PredictionField, Ranking, StopInput,
+    budgeted_selection, cheapest_feasible, cost_every, mark_all_beyond, task, write_row,
+};
+use amble_world::{StopProfile, Task, World};
 use rayon::prelude::*;
 
 use crate::config::{FeasibilityMode, LateralRange, Method, PlannerConfig};
-use crate::cost::{PredictionField, baseline_terms};
-use crate::plan::{CandidateRecord, CostTerms, Plan, PlanStatus, StageTiming, TrajectoryPoint};
-
-/// The planner could not be built.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PlannerError {
-    /// The configuration is invalid.
-    #[error("planner configuration: {0}")]
-    Config(#[from] crate::config::ConfigError),
-    /// The sampling settings are invalid.
-    #[error("sampling configuration: {0}")]
-    Sampling(#[from] amble_sampling::Error),
-    /// The feasibility settings or the device footprint are invalid.
-    #[error("feasibility: {0}")]
-    Feasibility(#[from] amble_feasibility::Error),
-    /// The regulation settings are invalid.
-    #[error("endpoint regulation: {0}")]
-    Regulation(#[from] amble_regulation::Error),
-    /// The momentum settings are invalid.
-    #[error("momentum optimisation: {0}")]
-    Momentum(#[from] amble_momentum::Error),
-    /// The device model is invalid.
-    #[error("device: {0}")]
-    Device(#[from] amble_device::Error),
-    /// The thread pool of [`PlannerConfig::threads`] could not be started.
-    #[error("planner configuration: `threads` = {threads}: {source}")]
-    Threads {
-        /// The requested count.
-        threads: usize,
-        /// rayon's error.
-        source: rayon::ThreadPoolBuildError,
-    },
-}
-
-/// A planning request was refused at the API boundary (the planner never
-/// fails on what it finds; that is [`PlanStatus::Emergency`]).
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PlanError {
-    /// A state field is NaN or infinite.
-    #[error("state field `{field}` is not finite ({value})")]
-    NonFiniteState {
-        /// Field name.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A state field is finite but beyond any physical range (see
-    /// [`Planner::plan_into`] for the bounds): a cycle's arithmetic would
-    /// overflow.
-    #[error("state field `{field}` = {value:e} is out of range (|{field}| <= {max:e})")]
-    StateOutOfRange {
-        /// Field name.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-        /// The largest magnitude accepted.
-        max: f64,
-    },
-    /// The state cannot be expressed on the reference path.
-    #[error("state is off the reference path: {0}")]
-    OffPath(#[from] amble_path::Error),
-    /// A projected state (no Frenet point given) faces 90° or more away
-    /// from the path's direction: the planner only moves along the path,
-    /// so it cannot start from there (a plan would begin at rest, facing
-    /// the wrong way).
-    #[error(
-        "state is off the reference path: heading is {delta_deg:.1}° off the path's direction at s = {s:.3} m (must be within ±90°)"
-    )]
-    HeadingReversed {
-        /// Arc length of the projection, m.
-        s: f64,
-        /// Heading minus the path's heading, wrapped to (−180°, 180°].
-        delta_deg: f64,
-    },
-}
-
-/// The input of one cycle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanningState {
-    /// Absolute time, s.
-    pub t: f64,
-    /// The measured Cartesian state.
-    pub cartesian: CartesianState,
-    /// The same state in the Frenet frame, if known exactly (the previous
-    /// plan's sample at `t` in closed loop: exact initial-state continuity).
-    /// `None`: projected from `cartesian`.
-    pub frenet: Option<TrajectoryPoint>,
-    /// Desired (nominal) speed, m/s.
-    pub desired_speed: f64,
-    /// Arc length where the task asks the device to be at rest (a
-    /// destination; [`Planner::stop_at`]), m. `None`: drive on. Either way
-    /// the planner stops before the end of the mapped route
-    /// ([`crate::task::hard_end`]).
-    pub stop_at: Option<f64>,
-}
+use crate::error::{PlanError, PlannerError};
+use crate::plan::{
+    CandidateRecord, Plan, PlanStatus, PlanningState, PolishRecord, StageTiming, TrajectoryPoint,
+};
 
 /// A planner for one device: reusable buffers, so a cycle allocates
 /// nothing once warmed up (apart from the returned plan in [`plan`](Self::plan);
@@ -144,6 +57,8 @@ pub struct Planner {
     /// plan's, are reserved to it, so no cycle grows them).
     capacity: usize,
     momentum: crate::proposed::Proposed,
+    /// The emergency stop's buffers.
+    emergency: EmergencyStop,
     /// Last measured wall time of the refinement and of the polish, s
     /// (what [`PlannerConfig::time_budget`] expects them to take again).
     last_refinement_s: Option<f64>,
@@ -243,6 +158,7 @@ impl Planner {
             r_ep: Vec::with_capacity(capacity),
             sampled_end: Vec::with_capacity(capacity),
             momentum,
+            emergency: EmergencyStop::with_samples(samples),
             last_refinement_s: None,
             last_polish_s: None,
             last_conversion_s: 0.0,
@@ -311,12 +227,12 @@ impl Planner {
     }
 
     /// Desired speed at a state for `task` under the configured rule
-    /// ([`crate::task::desired_speed`], [`crate::task::DesiredSpeedRule`]):
+    /// ([`task::desired_speed`], [`task::DesiredSpeedRule`]):
     /// the device's pace, arriving inside the goal's windows (or the
     /// peer's rule). Always within `[0, v_max]`.
     #[must_use]
     pub fn desired_speed(&self, task: &Task, state: &TrajectoryPoint, t: f64) -> f64 {
-        crate::task::desired_speed(
+        task::desired_speed(
             self.config.task.desired_speed,
             &self.device,
             task,
@@ -330,7 +246,7 @@ impl Planner {
     /// ([`PlanningState::stop_at`]).
     #[must_use]
     pub fn stop_at(&self, task: &Task) -> Option<f64> {
-        crate::task::stop_at(task)
+        task::stop_at(task)
     }
 
     /// Footprint–obstacle distance at a state and the obstacle that sets
@@ -385,7 +301,11 @@ impl Planner {
         Ok(out)
     }
 
-    /// One planning cycle written into `out` (its buffers are reused).
+    /// One planning cycle written into `out` (its buffers are reused), in
+    /// the stages of ALGORITHM.md §0: the start point, the terminal set and
+    /// polynomials, the refinement, the conversion, the checks, the costs
+    /// and selection (with the proposed method's fallback to its unrefined
+    /// set), and the winner's polish or the emergency stop.
     ///
     /// # Errors
     /// [`PlanError::NonFiniteState`] for a NaN/inf input,
@@ -405,6 +325,76 @@ impl Planner {
         out: &mut Plan,
     ) -> Result<(), PlanError> {
         let t_start = Instant::now();
+        let p0 = self.start_point(state, world)?;
+        let mut cycle = self.begin(t_start, &p0, state, world);
+        self.candidates(&mut cycle, state, world, previous);
+        let refined = self.refine(&mut cycle, state, world, previous);
+        let t = Instant::now();
+        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
+        cycle.timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
+        self.last_conversion_s = t.elapsed().as_secs_f64();
+        self.check(&mut cycle, state, world);
+        let mut best = self.select(&mut cycle, state, world);
+        // a refinement that leaves nothing feasible must not leave the
+        // device in emergency when its regulated set, as sampled, holds a
+        // feasible plan (a slower or sideways one): choose among those as
+        // the regulation-only method does (not under a time budget: the
+        // second pass is a whole cycle's sampling, conversion and checks)
+        out.fallback = false;
+        if best.is_none()
+            && self.config.method.refines()
+            && !self.specs.is_empty()
+            && cycle.deadline.is_none()
+        {
+            let t = Instant::now();
+            best = self
+                .unrefined_fallback(&cycle, state, world)
+                .map(|i| (i, self.costs[i].total));
+            out.fallback = best.is_some();
+            cycle.timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        }
+        self.write_records(&cycle, state, out);
+        let previous_polish = out.polish.take();
+        out.r_ep = None;
+        match best {
+            Some((i, _)) => {
+                let winner = Winner {
+                    i,
+                    refined,
+                    previous_polish,
+                };
+                self.finish_selected(&mut cycle, winner, state, world, out);
+            }
+            None => {
+                out.status = PlanStatus::Emergency;
+                out.selected = None;
+                out.cost = CostTerms::default();
+                let input = StopInput {
+                    start: &cycle.start,
+                    mode: cycle.mode,
+                    sampling: &self.config.sampling,
+                    limits: &self.device.limits,
+                    hard_end: cycle.hard_end,
+                    t0: state.t,
+                };
+                self.emergency
+                    .plan(&input, &self.checker, world, &mut out.trajectory);
+            }
+        }
+        cycle.timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
+        out.timing = cycle.timing;
+        out.budget_cut = cycle.budget_cut;
+        Ok(())
+    }
+
+    /// The cycle's start point: the state's Frenet point if given, else
+    /// the measured state projected onto the path; every field checked
+    /// (see [`plan_into`](Self::plan_into)).
+    fn start_point(
+        &self,
+        state: &PlanningState,
+        world: &World,
+    ) -> Result<TrajectoryPoint, PlanError> {
         let c = &state.cartesian;
         finite(&[
             ("t", state.t, MAX_TIME),
@@ -416,7 +406,7 @@ impl Planner {
             ("a", c.a, MAX_ACCEL),
             ("desired_speed", state.desired_speed, MAX_SPEED),
         ])?;
-        let p0 = match state.frenet {
+        match state.frenet {
             Some(p) => {
                 finite(&[
                     ("s", p.s, MAX_POSITION),
@@ -428,7 +418,7 @@ impl Planner {
                     ("d_p", p.d_p, MAX_GEOMETRY),
                     ("d_pp", p.d_pp, MAX_GEOMETRY),
                 ])?;
-                p
+                Ok(p)
             }
             None => {
                 let p = self.initial_point(c, state.t, world)?;
@@ -439,9 +429,22 @@ impl Planner {
                         delta_deg: dth.to_degrees(),
                     });
                 }
-                p
+                Ok(p)
             }
-        };
+        }
+    }
+
+    /// What every stage of the cycle from `p0` shares: the sampler's start
+    /// (moving forward only), the lateral form, the speed limit, the
+    /// deadline of the time budget, the route's hard end and the task's
+    /// stop.
+    fn begin(
+        &self,
+        t_start: Instant,
+        p0: &TrajectoryPoint,
+        state: &PlanningState,
+        world: &World,
+    ) -> Cycle {
         let start = FrenetStart {
             s: p0.s,
             s_d: p0.s_d.max(0.0),
@@ -453,26 +456,14 @@ impl Planner {
             d_pp: p0.d_pp,
         };
         let cfg = &self.config;
-        let grid = cfg.sampling.grid();
-        let mode = cfg.sampling.lateral_mode(start.s_d);
         let v_limit = world.speed_limit.map_or(self.device.limits.v_max, |l| {
             l.min(self.device.limits.v_max)
         });
-        let mut timing = StageTiming::default();
-        // the time budget: the deadline, and whether a stage was skipped or
-        // candidates left unevaluated for it
         let deadline = cfg
             .time_budget
             .map(|b| t_start + std::time::Duration::from_secs_f64(b));
-        let fits = |expected: Option<f64>| {
-            deadline.is_none_or(|d| {
-                Instant::now() + std::time::Duration::from_secs_f64(expected.unwrap_or(0.0)) <= d
-            })
-        };
-        let mut budget_cut = false;
-        // the task's stop (destination) and the route's hard end
-        let hard_end = crate::task::hard_end(world, &self.device, cfg.feasibility.safety_margin);
-        let stop = crate::task::stop_profile(
+        let hard_end = task::hard_end(world, &self.device, cfg.feasibility.safety_margin);
+        let stop = task::stop_profile(
             &cfg.task,
             &self.device,
             state.stop_at,
@@ -481,93 +472,138 @@ impl Planner {
             v_limit,
             cfg.sampling.horizon,
         );
+        Cycle {
+            mode: cfg.sampling.lateral_mode(start.s_d),
+            start,
+            v_limit,
+            check_all: cfg.feasibility_mode == FeasibilityMode::All && deadline.is_none(),
+            deadline,
+            hard_end,
+            stop,
+            timing: StageTiming::default(),
+            budget_cut: false,
+            dropped: 0,
+        }
+    }
 
-        // 1–2. terminal set and polynomials
+    /// Stages 1–2: the terminal set (regulated, or the baseline's grid
+    /// with its stopping candidates) into `specs` and `r_ep`, the
+    /// polynomials on the grid into `batch`, and each candidate's sampled
+    /// endpoint `(s, d)` at its own terminal time, before any refinement
+    /// (METRICS.md endpoint_nn).
+    fn candidates(
+        &mut self,
+        cycle: &mut Cycle,
+        state: &PlanningState,
+        world: &World,
+        previous: Option<&Plan>,
+    ) {
         let t = Instant::now();
         self.specs.clear();
         self.r_ep.clear();
-        let mut dropped = 0;
+        let cfg = &self.config;
         if cfg.method.regulates() {
             let tr = Instant::now();
-            dropped = self.momentum.regulate(
-                &start,
+            cycle.dropped = self.momentum.regulate(
+                &cycle.start,
                 previous,
                 state,
                 world,
                 &self.device,
                 cfg,
-                v_limit,
-                stop,
+                cycle.v_limit,
+                cycle.stop,
                 &mut self.specs,
                 &mut self.r_ep,
             );
-            timing.regulation_us = tr.elapsed().as_secs_f64() * 1e6;
+            cycle.timing.regulation_us = tr.elapsed().as_secs_f64() * 1e6;
         } else {
-            let (d_min, d_max) = self.lateral_range(world, start.s);
-            let mut scfg = cfg.sampling;
-            scfg.d_min = d_min;
-            scfg.d_max = d_max;
-            let inputs = BaselineInputs {
-                speed: c.v.max(0.0),
-                s_d0: start.s_d,
-                d0: start.d,
-                v_limit,
-                a_max: self.device.limits.a_max,
-            };
-            if baseline_terminals_into(
-                &scfg,
-                &inputs,
-                &mut self.terminal_scratch,
-                &mut self.terminals,
-            )
-            .is_ok()
-            {
-                self.specs
-                    .extend(self.terminals.iter().copied().map(CandidateSpec::from));
-            }
-            if let (true, Some(stop)) = (cfg.task.stop_candidates, stop) {
-                push_stop_candidates(
-                    &mut self.specs,
-                    &mut self.stop_times,
-                    &cfg.sampling,
-                    &start,
-                    stop.s_stop,
-                    [start.d, 0.5 * (d_min + d_max)],
-                );
-            }
-            self.r_ep.resize(self.specs.len(), 0.0);
+            self.baseline_terminals(cycle, &state.cartesian, world);
         }
-        let filled = amble_sampling::fill(&mut self.batch, grid, &start, &self.specs, mode).is_ok();
+        let grid = self.config.sampling.grid();
+        let filled =
+            amble_sampling::fill(&mut self.batch, grid, &cycle.start, &self.specs, cycle.mode)
+                .is_ok();
         if !filled {
             self.batch.clear();
         }
-        // each candidate's sampled endpoint (s, d) at its own terminal time,
-        // before any refinement (METRICS.md endpoint_nn)
         self.sampled_end.clear();
         for i in 0..self.batch.len() {
             let k = self.batch.row(i).start + self.batch.meta[i].valid_samples.saturating_sub(1);
             self.sampled_end.push([self.batch.s[k], self.batch.d[k]]);
         }
-        timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - timing.regulation_us;
+        cycle.timing.sampling_us = t.elapsed().as_secs_f64() * 1e6 - cycle.timing.regulation_us;
+    }
 
-        // 3. momentum-aware refinement (every candidate, batched; under a
-        // time budget only if its last measured time fits with the
-        // conversion after it and a quarter of the budget left for the
-        // selection)
-        let refine_fits = fits(
+    /// The baseline's terminal grid over its lateral range, and its
+    /// stopping candidates while a stop is within reach.
+    fn baseline_terminals(&mut self, cycle: &Cycle, c: &CartesianState, world: &World) {
+        let cfg = &self.config;
+        let start = &cycle.start;
+        let (d_min, d_max) = self.lateral_range(world, start.s);
+        let mut scfg = cfg.sampling;
+        scfg.d_min = d_min;
+        scfg.d_max = d_max;
+        let inputs = BaselineInputs {
+            speed: c.v.max(0.0),
+            s_d0: start.s_d,
+            d0: start.d,
+            v_limit: cycle.v_limit,
+            a_max: self.device.limits.a_max,
+        };
+        if baseline_terminals_into(
+            &scfg,
+            &inputs,
+            &mut self.terminal_scratch,
+            &mut self.terminals,
+        )
+        .is_ok()
+        {
+            self.specs
+                .extend(self.terminals.iter().copied().map(CandidateSpec::from));
+        }
+        if let (true, Some(stop)) = (cfg.task.stop_candidates, cycle.stop) {
+            task::push_stop_candidates(
+                &mut self.specs,
+                &mut self.stop_times,
+                &cfg.sampling,
+                start,
+                stop.s_stop,
+                [start.d, 0.5 * (d_min + d_max)],
+            );
+        }
+        self.r_ep.resize(self.specs.len(), 0.0);
+    }
+
+    /// Stage 3: the momentum-aware refinement of every candidate, batched
+    /// (on the pool, if any); under a time budget only if its last
+    /// measured time fits with the conversion after it and a quarter of
+    /// the budget left for the selection. Returns whether the candidates
+    /// carry a refined objective.
+    fn refine(
+        &mut self,
+        cycle: &mut Cycle,
+        state: &PlanningState,
+        world: &World,
+        previous: Option<&Plan>,
+    ) -> bool {
+        let cfg = &self.config;
+        let refines = cfg.method.refines() && !self.batch.is_empty();
+        let refine_fits = cycle.fits(
             self.last_refinement_s
                 .map(|r| r + self.last_conversion_s + 0.25 * cfg.time_budget.unwrap_or(0.0)),
         );
-        if cfg.method.refines() && !self.batch.is_empty() && !refine_fits {
-            budget_cut = true;
+        if refines && !refine_fits {
+            cycle.budget_cut = true;
             self.momentum.skip_refinement();
         }
-        if cfg.method.refines() && !self.batch.is_empty() && refine_fits {
+        if refines && refine_fits {
             let t = Instant::now();
+            let start = &cycle.start;
             let mut refine = || {
                 self.momentum.refine(
                     &mut self.batch,
-                    &start,
+                    start,
                     previous,
                     state,
                     world,
@@ -579,32 +615,23 @@ impl Planner {
                 Some(pool) => pool.install(refine),
                 None => refine(),
             }
-            timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
+            cycle.timing.refinement_us = t.elapsed().as_secs_f64() * 1e6;
             self.last_refinement_s = Some(t.elapsed().as_secs_f64());
         }
-        let objective = if cfg.method.refines() {
-            self.momentum.objective()
-        } else {
-            None
-        };
+        cfg.method.refines() && self.momentum.objective().is_some()
+    }
 
-        // conversion to Cartesian
-        let t = Instant::now();
-        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
-        timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
-        self.last_conversion_s = t.elapsed().as_secs_f64();
-
-        // 4. feasibility: every candidate, or (CheapestFirst) only the
-        // placing of the obstacles here and the candidates after the costs
+    /// Stage 4, feasibility: every candidate (on the pool, if any), or
+    /// (cheapest first, or under a time budget) only the placing of the
+    /// obstacles here and the candidates during the selection.
+    fn check(&mut self, cycle: &mut Cycle, state: &PlanningState, world: &World) {
         let t = Instant::now();
         let n = self.batch.len();
-        let check_all = cfg.feasibility_mode == FeasibilityMode::All && deadline.is_none();
+        let check_all = cycle.check_all;
         if check_all && self.pool.is_none() {
             self.checker
                 .check(&self.batch, world, state.t, &mut self.report);
         } else {
-            // the obstacles placed; the rows filled here (every candidate,
-            // on the pool) or later (CheapestFirst, in cost order)
             self.checker.prepare(&self.batch, world, state.t);
             self.report.clear();
             self.report.per_candidate.resize(n, ReasonSet::EMPTY);
@@ -630,110 +657,145 @@ impl Planner {
         self.checked.clear();
         self.checked.resize(n, check_all);
         if check_all {
-            for i in 0..n {
-                if beyond(&self.batch, i, hard_end) {
-                    mark_beyond(&mut self.report, i);
-                }
-            }
+            mark_all_beyond(&self.batch, &mut self.report, cycle.hard_end);
         }
-        timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
+        cycle.timing.feasibility_us = t.elapsed().as_secs_f64() * 1e6;
+    }
 
-        // 5. cost and selection
+    /// Stage 5: the prediction field, every candidate's cost, and the
+    /// cheapest feasible candidate: among the checked ones, cheapest
+    /// first, or under the time budget ([`budgeted_selection`]).
+    fn select(
+        &mut self,
+        cycle: &mut Cycle,
+        state: &PlanningState,
+        world: &World,
+    ) -> Option<(usize, f64)> {
         let t = Instant::now();
+        self.build_prediction(state, world);
+        let cfg = &self.config;
         let radius = self.device.bounding_radius();
+        let objective = if cfg.method.refines() {
+            self.momentum.objective()
+        } else {
+            None
+        };
+        let ranking = match (cfg.method, objective) {
+            (Method::Proposed | Method::MomentumOnly, Some(j)) => Ranking::Refined(j),
+            (Method::RegulationOnly, _) => Ranking::Regulated {
+                lambda_ep: cfg.regulation.lambda_ep,
+                r_ep: &self.r_ep,
+            },
+            _ => Ranking::Peer,
+        };
+        let ctx = CostContext {
+            desired_speed: state.desired_speed,
+            stop: cycle.stop.as_ref(),
+            weights: &cfg.cost,
+            ranking,
+        };
+        // under a budget: the cost without the prediction term, a lower
+        // bound of the total (`budgeted_selection` adds the term)
+        let prediction = cycle
+            .deadline
+            .is_none()
+            .then_some((&self.prediction, radius));
+        let feasible = cycle.check_all.then_some(&self.report);
+        let mut best = cost_every(&self.batch, &ctx, prediction, feasible, &mut self.costs);
+        cycle.timing.selection_us = t.elapsed().as_secs_f64() * 1e6;
+        if cycle.deadline.is_none() && cycle.check_all {
+            return best;
+        }
+        let t = Instant::now();
+        let lazy = Lazy {
+            checker: &self.checker,
+            batch: &self.batch,
+            world,
+            hard_end: cycle.hard_end,
+            report: &mut self.report,
+            checked: &mut self.checked,
+            order: &mut self.order,
+        };
+        if let Some(deadline) = cycle.deadline {
+            let field = (&self.prediction, radius);
+            let (found, cut) =
+                budgeted_selection(lazy, &mut self.costs, field, cfg.cost.prediction, deadline);
+            best = found;
+            cycle.budget_cut |= cut;
+        } else {
+            best = cheapest_feasible(lazy, &self.costs);
+        }
+        cycle.timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        best
+    }
+
+    /// The prediction field of this cycle's candidates (their swept region
+    /// as its broad phase).
+    fn build_prediction(&mut self, state: &PlanningState, world: &World) {
+        let grid = self.config.sampling.grid();
         self.swept.build(&self.batch);
         self.prediction.build_near(
             world,
             state.t,
             grid.dt,
             grid.samples(),
-            [c.x, c.y],
-            &cfg.prediction,
-            Some((&self.swept, radius)),
+            [state.cartesian.x, state.cartesian.y],
+            &self.config.prediction,
+            Some((&self.swept, self.device.bounding_radius())),
         );
-        self.costs.clear();
-        let mut best: Option<(usize, f64)> = None;
-        let budgeted = deadline.is_some();
-        for i in 0..self.batch.len() {
-            // under a budget: the cost without the prediction term, a lower
-            // bound of the total (`budgeted_selection` adds the term)
-            let pred = if budgeted {
-                0.0
-            } else {
-                self.prediction.cost(&self.batch, i, radius)
-            };
-            let terms = cycle_terms(
-                &self.batch,
-                i,
-                state.desired_speed,
-                stop.as_ref(),
-                cfg,
-                objective,
-                &self.r_ep,
-                pred,
-            );
-            self.costs.push(terms);
-            let feasible = check_all && self.report.per_candidate[i].is_empty();
-            if feasible && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
-                best = Some((i, terms.total));
-            }
-        }
-        timing.selection_us = t.elapsed().as_secs_f64() * 1e6;
-        if let Some(deadline) = deadline {
-            let t = Instant::now();
-            let (found, cut) = budgeted_selection(
-                Budgeted {
-                    checker: &self.checker,
-                    batch: &self.batch,
-                    prediction: &self.prediction,
-                    costs: &mut self.costs,
-                    order: &mut self.order,
-                    report: &mut self.report,
-                    checked: &mut self.checked,
-                },
-                world,
-                cfg.cost.prediction,
-                radius,
-                hard_end,
-                deadline,
-            );
-            best = found;
-            budget_cut |= cut;
-            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
-        } else if !check_all {
-            let t = Instant::now();
-            best = cheapest_feasible(
-                &self.checker,
-                &self.batch,
-                world,
-                &self.costs,
-                &mut self.order,
-                &mut self.report,
-                &mut self.checked,
-                hard_end,
-            );
-            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
-        }
+    }
 
-        // a refinement that leaves nothing feasible must not leave the
-        // device in emergency when its regulated set, as sampled, holds a
-        // feasible plan (a slower or sideways one): choose among those as
-        // the regulation-only method does
-        out.fallback = false;
-        let refined = objective.is_some();
-        // (not under a time budget: the second pass is a whole cycle's
-        // sampling, conversion and checks)
-        if best.is_none() && cfg.method.refines() && !self.specs.is_empty() && deadline.is_none() {
-            let t = Instant::now();
-            best = self
-                .unrefined_fallback(&start, mode, state, world, stop.as_ref(), hard_end)
-                .map(|i| (i, self.costs[i].total));
-            out.fallback = best.is_some();
-            timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
-        }
+    /// The regulated candidates of this cycle re-filled as sampled (no
+    /// refinement), converted, every check applied, and the cheapest
+    /// feasible one by the regulation-only cost (the peer's terms, the
+    /// prediction cost and `λ_ep R_ep`). Leaves that set in `batch`,
+    /// `report`, `costs` and `checked`; `None` when it has no feasible one
+    /// either.
+    fn unrefined_fallback(
+        &mut self,
+        cycle: &Cycle,
+        state: &PlanningState,
+        world: &World,
+    ) -> Option<usize> {
         let cfg = &self.config;
+        let grid = cfg.sampling.grid();
+        if amble_sampling::fill(&mut self.batch, grid, &cycle.start, &self.specs, cycle.mode)
+            .is_err()
+        {
+            return None;
+        }
+        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
+        self.checker
+            .check(&self.batch, world, state.t, &mut self.report);
+        self.checked.clear();
+        self.checked.resize(self.batch.len(), true);
+        // the prediction field over this set's own swept region (the
+        // refined set's may have culled an agent these candidates pass)
+        self.build_prediction(state, world);
+        mark_all_beyond(&self.batch, &mut self.report, cycle.hard_end);
+        let cfg = &self.config;
+        let ctx = CostContext {
+            desired_speed: state.desired_speed,
+            stop: cycle.stop.as_ref(),
+            weights: &cfg.cost,
+            ranking: Ranking::Regulated {
+                lambda_ep: cfg.regulation.lambda_ep,
+                r_ep: &self.r_ep,
+            },
+        };
+        let field = (&self.prediction, self.device.bounding_radius());
+        cost_every(
+            &self.batch,
+            &ctx,
+            Some(field),
+            Some(&self.report),
+            &mut self.costs,
+        )
+        .map(|(i, _)| i)
+    }
 
-        // write the candidate records
+    /// Every candidate's record and the cycle's counts into `out`.
+    fn write_records(&self, cycle: &Cycle, state: &PlanningState, out: &mut Plan) {
         out.candidates.clear();
         out.candidates.reserve(self.capacity.max(self.batch.len()));
         for i in 0..self.batch.len() {
@@ -768,140 +830,78 @@ impl Planner {
                 kinematic.is_empty()
             })
             .count();
-        out.dropped = dropped;
-        out.low_speed = mode == LateralMode::LowSpeed;
+        out.dropped = cycle.dropped;
+        out.low_speed = cycle.mode == LateralMode::LowSpeed;
         out.t0 = state.t;
-        let previous_polish = out.polish.take();
-        out.r_ep = None;
-
-        match best {
-            Some((i, _)) => {
-                out.status = PlanStatus::Ok;
-                out.selected = Some(i);
-                out.cost = self.costs[i];
-                if cfg.method.regulates() || cfg.method.refines() {
-                    out.r_ep = Some(self.r_ep.get(i).copied().unwrap_or(0.0));
-                }
-                write_row(&self.batch, i, state.t, &mut out.trajectory);
-                let polish_fits = fits(self.last_polish_s);
-                if cfg.method.refines() && cfg.polish && !polish_fits {
-                    budget_cut = true;
-                }
-                // a refinement skipped for the budget, or a fallback to the
-                // unrefined set, leaves nothing to polish
-                if cfg.method.refines() && cfg.polish && polish_fits && refined && !out.fallback {
-                    let t = Instant::now();
-                    out.polish = Some(self.momentum.polish(
-                        &mut self.batch,
-                        i,
-                        state,
-                        world,
-                        &self.device,
-                        cfg,
-                        v_limit,
-                        hard_end,
-                        &mut self.scratch,
-                        &mut self.checker,
-                        &mut self.scratch_report,
-                        &mut out.trajectory,
-                        previous_polish,
-                    ));
-                    timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
-                    self.last_polish_s = Some(t.elapsed().as_secs_f64());
-                }
-            }
-            None => {
-                out.status = PlanStatus::Emergency;
-                out.selected = None;
-                out.cost = CostTerms::default();
-                self.emergency(&start, mode, world, state.t, hard_end, &mut out.trajectory);
-            }
-        }
-        timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
-        out.timing = timing;
-        out.budget_cut = budget_cut;
-        Ok(())
     }
 
-    /// The regulated candidates of this cycle re-filled as sampled (no
-    /// refinement), converted, every check applied, and the cheapest
-    /// feasible one by the regulation-only cost (the peer's terms, the
-    /// prediction cost and `λ_ep R_ep`). Leaves that set in `batch`,
-    /// `report`, `costs` and `checked`; `None` when it has no feasible one
-    /// either.
-    fn unrefined_fallback(
+    /// The winner into `out`, polished (proposed method) when the
+    /// refinement ran, no fallback was taken and its last time fits the
+    /// budget.
+    fn finish_selected(
         &mut self,
-        start: &FrenetStart,
-        mode: LateralMode,
+        cycle: &mut Cycle,
+        winner: Winner,
         state: &PlanningState,
         world: &World,
-        stop: Option<&amble_world::StopProfile>,
-        hard_end: f64,
-    ) -> Option<usize> {
+        out: &mut Plan,
+    ) {
+        let Winner {
+            i,
+            refined,
+            previous_polish,
+        } = winner;
         let cfg = &self.config;
-        if amble_sampling::fill(
-            &mut self.batch,
-            cfg.sampling.grid(),
-            start,
-            &self.specs,
-            mode,
-        )
-        .is_err()
-        {
-            return None;
+        out.status = PlanStatus::Ok;
+        out.selected = Some(i);
+        out.cost = self.costs[i];
+        if cfg.method.regulates() || cfg.method.refines() {
+            out.r_ep = Some(self.r_ep.get(i).copied().unwrap_or(0.0));
         }
-        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
-        self.checker
-            .check(&self.batch, world, state.t, &mut self.report);
-        let n = self.batch.len();
-        self.checked.clear();
-        self.checked.resize(n, true);
-        let radius = self.device.bounding_radius();
-        // the prediction field over this set's own swept region (the
-        // refined set's may have culled an agent these candidates pass)
-        let grid = cfg.sampling.grid();
-        self.swept.build(&self.batch);
-        self.prediction.build_near(
-            world,
-            state.t,
-            grid.dt,
-            grid.samples(),
-            [state.cartesian.x, state.cartesian.y],
-            &cfg.prediction,
-            Some((&self.swept, radius)),
-        );
-        self.costs.clear();
-        let mut best: Option<(usize, f64)> = None;
-        for i in 0..n {
-            if beyond(&self.batch, i, hard_end) {
-                mark_beyond(&mut self.report, i);
-            }
-            let pred = self.prediction.cost(&self.batch, i, radius);
-            let mut terms =
-                baseline_terms(&self.batch, i, state.desired_speed, stop, &cfg.cost, pred);
-            terms.endpoint_regulation = cfg.regulation.lambda_ep * self.r_ep[i];
-            terms.total += terms.endpoint_regulation;
-            self.costs.push(terms);
-            if self.report.per_candidate[i].is_empty()
-                && terms.total.is_finite()
-                && best.is_none_or(|(_, b)| terms.total < b)
-            {
-                best = Some((i, terms.total));
-            }
+        write_row(&self.batch, i, state.t, &mut out.trajectory);
+        let polishes = cfg.method.refines() && cfg.polish;
+        let polish_fits = cycle.fits(self.last_polish_s);
+        if polishes && !polish_fits {
+            cycle.budget_cut = true;
         }
-        best.map(|(i, _)| i)
+        // a refinement skipped for the budget, or a fallback to the
+        // unrefined set, leaves nothing to polish
+        if polishes && polish_fits && refined && !out.fallback {
+            let t = Instant::now();
+            out.polish = Some(self.momentum.polish(
+                &mut self.batch,
+                i,
+                state,
+                world,
+                &self.device,
+                cfg,
+                cycle.v_limit,
+                cycle.hard_end,
+                &mut self.scratch,
+                &mut self.checker,
+                &mut self.scratch_report,
+                &mut out.trajectory,
+                previous_polish,
+            ));
+            cycle.timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
+            self.last_polish_s = Some(t.elapsed().as_secs_f64());
+        }
     }
 
-    /// The baseline's lateral sampling range at `s`.
+    /// The baseline's lateral sampling range at `s`: a fixed range, or
+    /// the corridor narrowed by the device's half-width and the safety
+    /// margin ([`Corridor::narrowed`](amble_world::Corridor::narrowed);
+    /// where it is narrower than that, a 2 mm band at its centre, so that
+    /// the grid still has a range).
     fn lateral_range(&self, world: &World, s: f64) -> (f64, f64) {
         let corridor = || {
-            let (r, l) = world.corridor.bounds(s);
-            let m = self.device.half_width() + self.config.feasibility.safety_margin;
-            let (lo, hi) = (r + m, l - m);
-            if lo < hi {
-                (lo, hi)
-            } else {
-                (0.5 * (r + l) - 1e-3, 0.5 * (r + l) + 1e-3)
+            let margin = self.device.half_width() + self.config.feasibility.safety_margin;
+            match world.corridor.narrowed(s, margin) {
+                Some((lo, hi)) if lo < hi => (lo, hi),
+                _ => {
+                    let c = world.corridor.centre(s);
+                    (c - 1e-3, c + 1e-3)
+                }
             }
         };
         match self.config.lateral {
@@ -913,439 +913,49 @@ impl Planner {
             },
         }
     }
-
-    /// A stopping manoeuvre within the device's brake limit `a_b`: velocity
-    /// keeping to `ṡ = 0` over `T = max(2ṡ0/a_b, t_min)` (peak deceleration
-    /// 0.75 a_b), or, if that exceeds the horizon H, to
-    /// `ṡ1 = ṡ0 − 0.95 a_b H/1.5` at H; the lateral offset is held.
-    ///
-    /// From a start with acceleration that stop can brake harder than
-    /// `a_b`, exceed the jerk limit or roll backwards, so it is the first of
-    /// a few options (the same stop over longer times up to H, then gentler
-    /// partial stops at H); the first that keeps `s̈ ≥ −a_b`, `|s⃛| ≤ j_max`
-    /// and `ṡ ≥ 0` and stays short of the route's hard end is taken (two
-    /// more options come to rest exactly at that end, for a stop the others
-    /// would carry past it). When none does (a start outside the limits,
-    /// or standing with a negative acceleration), the options are tried
-    /// again from the start with `s̈0 = 0`, and the least violating of all
-    /// is taken (the violation: the largest excess over `a_b` or `j_max`
-    /// in m/s² or m/s³, backward speed in m/s, or distance past the end in m).
-    fn emergency(
-        &mut self,
-        start: &FrenetStart,
-        mode: LateralMode,
-        world: &World,
-        t0: f64,
-        hard_end: f64,
-        out: &mut Vec<TrajectoryPoint>,
-    ) {
-        let cfg = &self.config.sampling;
-        let a = self.device.limits.brake_limit().max(1e-3);
-        let jerk = self.device.limits.j_long_max.unwrap_or(f64::INFINITY);
-        // the quartic's peak deceleration is 1.5·Δv/T (for s̈0 = 0): stop in
-        // T = 2ṡ0/a (0.75 a), or, when that is longer than the horizon, shed
-        // as much speed as 0.95 a allows within it
-        let t_full = 2.0 * start.s_d / a;
-        let (t_stop, s_d1) = if t_full <= cfg.horizon {
-            (t_full.max(cfg.t_min.min(cfg.horizon)), 0.0)
-        } else {
-            (
-                cfg.horizon,
-                (start.s_d - 0.95 * a * cfg.horizon / 1.5).max(0.0),
-            )
-        };
-        let spec = |t_end: f64, s_d1: f64| CandidateSpec {
-            t_end,
-            longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: 0.0 },
-            d_end: start.d,
-            index: [u16::MAX; 3],
-        };
-        self.specs.clear();
-        self.specs.push(spec(t_stop, s_d1));
-        for k in 1..=6 {
-            let t_end = t_stop + (cfg.horizon - t_stop) * f64::from(k) / 6.0;
-            self.specs.push(spec(t_end, s_d1));
-        }
-        for f in [0.75, 0.5, 0.25] {
-            let shed = f * 0.95 * a * cfg.horizon / 1.5;
-            self.specs
-                .push(spec(cfg.horizon, (start.s_d - shed).max(0.0)));
-        }
-        // and to rest exactly at the route's hard end, for a stop that the
-        // free stops would carry past it
-        if start.s < hard_end && hard_end.is_finite() {
-            // the quintic to rest over the gap at about the mean speed of a
-            // free stop, and over the free stop's and the horizon's times
-            let t_gap = (2.5 * (hard_end - start.s) / start.s_d.max(1e-3))
-                .clamp(cfg.t_min.min(cfg.horizon), cfg.horizon);
-            for t_end in [t_gap, t_stop, cfg.horizon] {
-                self.specs.push(CandidateSpec {
-                    t_end,
-                    longitudinal: Longitudinal::Position {
-                        s1: hard_end,
-                        s_d1: 0.0,
-                        s_dd1: 0.0,
-                    },
-                    d_end: start.d,
-                    index: [u16::MAX; 3],
-                });
-            }
-        }
-        // how far a row leaves the limits (0 within them)
-        let violation = |b: &CandidateBatch, c: usize| {
-            b.row(c).fold(0.0_f64, |v, i| {
-                let over = (-b.s_dd[i] - a)
-                    .max(b.s_ddd[i].abs() - jerk)
-                    .max(-b.s_d[i])
-                    .max(PAST_END_WEIGHT * (b.s[i] - hard_end));
-                if over.is_nan() {
-                    f64::INFINITY
-                } else {
-                    v.max(over)
-                }
-            })
-        };
-        let level_start = FrenetStart {
-            s_dd: 0.0,
-            ..*start
-        };
-        let mut best: Option<(f64, bool, usize)> = None;
-        for (level, from) in [(false, start), (true, &level_start)] {
-            if best.is_some_and(|(v, _, _)| v <= 1e-9) {
-                break;
-            }
-            if amble_sampling::fill(&mut self.scratch, cfg.grid(), from, &self.specs, mode).is_ok()
-            {
-                for c in 0..self.scratch.len() {
-                    let v = violation(&self.scratch, c);
-                    if best.is_none_or(|(b, _, _)| v < b - 1e-9) {
-                        best = Some((v, level, c));
-                    }
-                }
-            }
-        }
-        let Some((_, level, c)) = best else {
-            out.clear();
-            return;
-        };
-        let from = if level { &level_start } else { start };
-        let spec = [self.specs[c]];
-        if amble_sampling::fill(&mut self.scratch, cfg.grid(), from, &spec, mode).is_ok() {
-            amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
-            let collides = self
-                .checker
-                .check_candidate(&self.scratch, world, 0)
-                .contains(amble_feasibility::Reason::Collision);
-            if collides && self.hard_brake(start, mode, world, a, t0, out) {
-                return;
-            }
-            write_row(&self.scratch, 0, t0, out);
-        } else {
-            out.clear();
-        }
-    }
-
-    /// Full braking when the comfort-shaped stop collides (issue 11): the
-    /// deceleration steps to the brake limit `a_b` at once and stays there
-    /// to rest, `ṡ(t) = ṡ0 − a_b t` (the quartic from `s̈0 = −a_b` to
-    /// `(0, −a_b)` at `T = ṡ0/a_b`, or to `ṡ0 − a_b H` at the horizon),
-    /// half the distance of the quartic stop with a peak of 0.75 `a_b`. It
-    /// jumps the acceleration and the jerk at `t0`, so it is taken only when
-    /// it does not collide (checked against the prepared world) while the
-    /// gentler stop does. Returns whether it was written to `out`.
-    fn hard_brake(
-        &mut self,
-        start: &FrenetStart,
-        mode: LateralMode,
-        world: &World,
-        a: f64,
-        t0: f64,
-        out: &mut Vec<TrajectoryPoint>,
-    ) -> bool {
-        let cfg = &self.config.sampling;
-        let v0 = start.s_d.max(0.0);
-        if v0 <= 1e-3 {
-            return false;
-        }
-        let (t_end, s_d1) = if v0 / a <= cfg.horizon {
-            ((v0 / a).max(1e-3), 0.0)
-        } else {
-            (cfg.horizon, v0 - a * cfg.horizon)
-        };
-        let from = FrenetStart { s_dd: -a, ..*start };
-        let spec = [CandidateSpec {
-            t_end,
-            longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: -a },
-            d_end: start.d,
-            index: [u16::MAX; 3],
-        }];
-        if amble_sampling::fill(&mut self.scratch, cfg.grid(), &from, &spec, mode).is_err() {
-            return false;
-        }
-        amble_sampling::to_cartesian(&mut self.scratch, &world.reference);
-        let set = self.checker.check_candidate(&self.scratch, world, 0);
-        if set.contains(amble_feasibility::Reason::Collision)
-            || set.contains(amble_feasibility::Reason::Velocity)
-        {
-            return false;
-        }
-        write_row(&self.scratch, 0, t0, out);
-        true
-    }
 }
 
-/// How much a metre past the route's hard end counts against an emergency
-/// stop, against one m/s² over the brake limit (or m/s³ over the jerk
-/// limit): leaving the walkway is worse than braking a little harder.
-const PAST_END_WEIGHT: f64 = 100.0;
-
-/// What [`budgeted_selection`] reads and fills: the cycle's buffers.
-struct Budgeted<'a> {
-    checker: &'a Checker,
-    batch: &'a CandidateBatch,
-    prediction: &'a PredictionField,
-    costs: &'a mut [CostTerms],
-    order: &'a mut Vec<usize>,
-    report: &'a mut FeasibilityReport,
-    checked: &'a mut [bool],
-}
-
-/// Selection under [`PlannerConfig::time_budget`]: the candidates in
-/// ascending order of their cost without the prediction term (in
-/// `b.costs`; a lower bound, the term being ≥ 0), each given its
-/// prediction cost and, if then cheaper than the best feasible one so
-/// far, checked (stopping at its first failed check). It ends when the
-/// next lower bound is no less than the best feasible total (the
-/// cheapest feasible candidate is then found, as without a budget) or
-/// at the deadline (returning the best found: late by at most one
-/// candidate's work); the second value says whether the deadline cut
-/// it. Candidates never reached keep an infinite cost and count as
-/// unchecked.
-fn budgeted_selection(
-    b: Budgeted<'_>,
-    world: &World,
-    weight: f64,
-    radius: f64,
+/// What the stages of one cycle share ([`Planner::plan_into`]).
+struct Cycle {
+    /// The sampler's start (`ṡ ≥ 0`).
+    start: FrenetStart,
+    /// `d(t)` or `d(s)`.
+    mode: LateralMode,
+    /// The device's speed limit, capped by the world's, m/s.
+    v_limit: f64,
+    /// Every candidate is checked before the selection.
+    check_all: bool,
+    /// The time budget's deadline.
+    deadline: Option<Instant>,
+    /// The route's hard end, m ([`task::hard_end`]).
     hard_end: f64,
-    deadline: Instant,
-) -> (Option<(usize, f64)>, bool) {
-    let Budgeted {
-        checker,
-        batch,
-        prediction,
-        costs,
-        order: lower,
-        report,
-        checked,
-    } = b;
-    lower.clear();
-    lower.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
-    lower.sort_unstable_by(|&x, &y| costs[x].total.total_cmp(&costs[y].total).then(x.cmp(&y)));
-    let mut best: Option<(usize, f64)> = None;
-    let mut cut = false;
-    let mut reached = 0;
-    for (n, &i) in lower.iter().enumerate() {
-        let bound = costs[i].total;
-        if best.is_some_and(|(_, b)| bound >= b) {
-            reached = n;
-            break;
-        }
-        if Instant::now() >= deadline {
-            cut = true;
-            reached = n;
-            break;
-        }
-        reached = n + 1;
-        let pred = prediction.cost(batch, i, radius);
-        let terms = &mut costs[i];
-        // the total as `cycle_terms` forms it (+ w·P last)
-        let p = weight * pred;
-        terms.prediction = p;
-        terms.total += p;
-        let total = terms.total;
-        if !(total.is_finite() && best.is_none_or(|(_, b)| total < b)) {
-            continue;
-        }
-        if check_one(checker, batch, world, i, hard_end, report, checked) {
-            best = Some((i, total));
-        }
-    }
-    // the candidates never reached: their total is unknown (and, when
-    // the bound ended the loop, no less than the winner's)
-    for &i in &lower[reached.min(lower.len())..] {
-        costs[i].prediction = f64::INFINITY;
-        costs[i].total = f64::INFINITY;
-    }
-    (best, cut)
+    /// The task's stop this cycle.
+    stop: Option<StopProfile>,
+    timing: StageTiming,
+    /// A stage was skipped, or candidates left unevaluated, for the budget.
+    budget_cut: bool,
+    /// Lattice points the regulation dropped for an impossible speed.
+    dropped: usize,
 }
 
-/// The cost terms of candidate `i` as the cycle ranks it: the baseline's
-/// terms with prediction cost `pred`, then the method's own (the refined
-/// objective `J/m` plus the prediction term, or the endpoint regulation
-/// term added).
-#[expect(
-    clippy::too_many_arguments,
-    reason = "one cycle's inputs, passed through"
-)]
-fn cycle_terms(
-    batch: &CandidateBatch,
+impl Cycle {
+    /// Whether a stage expected to take `expected` s (unknown: 0) still
+    /// fits before the deadline (always, without a budget).
+    fn fits(&self, expected: Option<f64>) -> bool {
+        self.deadline.is_none_or(|d| {
+            Instant::now() + std::time::Duration::from_secs_f64(expected.unwrap_or(0.0)) <= d
+        })
+    }
+}
+
+/// The selected candidate, as [`Planner::finish_selected`] takes it.
+struct Winner {
+    /// Its index in the batch.
     i: usize,
-    desired_speed: f64,
-    stop: Option<&amble_world::StopProfile>,
-    cfg: &PlannerConfig,
-    objective: Option<&[f64]>,
-    r_ep: &[f64],
-    pred: f64,
-) -> CostTerms {
-    let mut terms = baseline_terms(batch, i, desired_speed, stop, &cfg.cost, pred);
-    match (cfg.method, objective) {
-        (Method::Proposed | Method::MomentumOnly, Some(j)) => {
-            terms.momentum = j[i];
-            terms.total = j[i] + terms.prediction;
-        }
-        (Method::RegulationOnly, _) => {
-            terms.endpoint_regulation = cfg.regulation.lambda_ep * r_ep[i];
-            terms.total += terms.endpoint_regulation;
-        }
-        _ => {}
-    }
-    terms
-}
-
-/// [`FeasibilityMode::CheapestFirst`]: checks the candidates in ascending
-/// cost (ties by index, so the winner is the one [`FeasibilityMode::All`]
-/// selects) until one passes, recording each checked one in `report` and
-/// `checked`; returns the winner and its cost.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the cycle's buffers, passed through"
-)]
-fn cheapest_feasible(
-    checker: &Checker,
-    batch: &CandidateBatch,
-    world: &World,
-    costs: &[CostTerms],
-    order: &mut Vec<usize>,
-    report: &mut FeasibilityReport,
-    checked: &mut [bool],
-    hard_end: f64,
-) -> Option<(usize, f64)> {
-    order.clear();
-    order.extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
-    order.sort_unstable_by(|&a, &b| costs[a].total.total_cmp(&costs[b].total).then(a.cmp(&b)));
-    for &i in order.iter() {
-        if check_one(checker, batch, world, i, hard_end, report, checked) {
-            return Some((i, costs[i].total));
-        }
-    }
-    None
-}
-
-/// Whether candidate `c` reaches past `hard_end` (the route's hard end,
-/// [`crate::task::hard_end`]) anywhere on the grid, padding included.
-/// Checks candidate `i` alone (its reasons, and reaching past the hard end
-/// as a collision), records it in `report` and `checked`; `true` if it is
-/// feasible.
-fn check_one(
-    checker: &Checker,
-    batch: &CandidateBatch,
-    world: &World,
-    i: usize,
-    hard_end: f64,
-    report: &mut FeasibilityReport,
-    checked: &mut [bool],
-) -> bool {
-    let mut set = checker.check_candidate(batch, world, i);
-    if beyond(batch, i, hard_end) {
-        set.insert(amble_feasibility::Reason::Collision);
-    }
-    report.per_candidate[i] = set;
-    checked[i] = true;
-    for r in set.iter() {
-        report.counts[r.index()] += 1;
-    }
-    let feasible = set.is_empty();
-    if feasible {
-        report.feasible += 1;
-    }
-    feasible
-}
-
-pub(crate) fn beyond(batch: &CandidateBatch, c: usize, hard_end: f64) -> bool {
-    batch.s[batch.row(c)].iter().any(|&s| s > hard_end + 1e-9)
-}
-
-/// Records that candidate `i` leaves the mapped route (counted as a
-/// collision with the corridor's end) in a report filled by the checker.
-fn mark_beyond(report: &mut FeasibilityReport, i: usize) {
-    let set = &mut report.per_candidate[i];
-    if set.is_empty() {
-        report.feasible -= 1;
-    }
-    if !set.contains(amble_feasibility::Reason::Collision) {
-        set.insert(amble_feasibility::Reason::Collision);
-        report.counts[amble_feasibility::Reason::Collision.index()] += 1;
-    }
-}
-
-/// Stopping candidates for the baseline: the position-target quintic to
-/// `(s_stop, 0, 0)` at every terminal time of the grid, for each lateral
-/// target in `d_ends` (a stop already passed is a hold where the device is).
-fn push_stop_candidates(
-    specs: &mut Vec<CandidateSpec>,
-    times: &mut Vec<f64>,
-    sampling: &amble_sampling::SamplingConfig,
-    start: &FrenetStart,
-    s_stop: f64,
-    d_ends: [f64; 2],
-) {
-    let s1 = s_stop.max(start.s);
-    sampling.terminal_times_into(times);
-    for (i, &t_end) in times.iter().enumerate() {
-        for (j, d_end) in d_ends.into_iter().enumerate() {
-            specs.push(CandidateSpec {
-                t_end,
-                longitudinal: Longitudinal::Position {
-                    s1,
-                    s_d1: 0.0,
-                    s_dd1: 0.0,
-                },
-                d_end,
-                index: [
-                    u16::try_from(i).unwrap_or(u16::MAX),
-                    u16::MAX - 1,
-                    u16::try_from(j).unwrap_or(u16::MAX),
-                ],
-            });
-        }
-    }
-}
-
-/// Copies row `c` of a batch into trajectory points at `t0 + k·dt`.
-pub(crate) fn write_row(batch: &CandidateBatch, c: usize, t0: f64, out: &mut Vec<TrajectoryPoint>) {
-    out.clear();
-    let r = batch.row(c);
-    for (k, i) in r.enumerate() {
-        out.push(TrajectoryPoint {
-            t: t0 + k as f64 * batch.dt,
-            s: batch.s[i],
-            s_d: batch.s_d[i],
-            s_dd: batch.s_dd[i],
-            s_ddd: batch.s_ddd[i],
-            d: batch.d[i],
-            d_d: batch.d_d[i],
-            d_dd: batch.d_dd[i],
-            d_ddd: batch.d_ddd[i],
-            d_p: batch.d_p[i],
-            d_pp: batch.d_pp[i],
-            x: batch.x[i],
-            y: batch.y[i],
-            theta: batch.theta[i],
-            kappa: batch.kappa[i],
-            v: batch.v[i],
-            a: batch.a[i],
-        });
-    }
+    /// The batch carries a refined objective.
+    refined: bool,
+    /// The last plan's polish record (its string reused).
+    previous_polish: Option<PolishRecord>,
 }
 
 #[cfg(test)]

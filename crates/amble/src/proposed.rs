@@ -9,72 +9,12 @@ use amble_momentum::{
 };
 use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
-use amble_world::{SpeedUpProfile, StopProfile, World};
+use amble_select::{beyond, write_row};
+use amble_world::{DeviceOnPath, PathBlockage, SpeedUpProfile, StopProfile, World};
 
-use crate::config::PlannerConfig;
-use crate::plan::{Plan, PlanStatus, PolishRecord, TrajectoryPoint};
-use crate::planner::{PlannerError, PlanningState, write_row};
-
-/// Bounded interaction force (paper eq. (int_main)):
-/// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
-/// with r the gap between the device's bounding disc and the obstacle's;
-/// its longitudinal component is scaled by
-/// [`longitudinal_share`](Self::longitudinal_share). Also holds the
-/// proximity ramp of the robustness term's uncertainty `σ²(t_k)`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct InteractionConfig {
-    /// Bound ᾱ of the specific force, m/s². Default 0.1 (was 0.5): the
-    /// force is on for every pass at the clearances the corridors allow
-    /// (a bollard passed with a 0.25 m gap gets half of ᾱ), and with 0.5
-    /// its lateral push made the walker weave: `jerk_lat` median 0.057 m/s³
-    /// on campus_walkway (the baseline's 0.053) and `jerk_jump_mean` 0.011
-    /// on junction_turn (the baseline's 0.0042), against 0.024 and 0.0037
-    /// with 0.1; it widens the clearances (0.37 m vs 0.23 m on campus).
-    pub alpha_max: f64,
-    /// Gap at which the force is half its bound, m.
-    pub r0: f64,
-    /// Width of the logistic ramp, m.
-    pub sigma_r: f64,
-    /// Closing-speed gain c, s/m.
-    pub closing_gain: f64,
-    /// Obstacles farther than this are ignored, m.
-    pub radius: f64,
-    /// Gap `r_u` between the device's expected position and a moving
-    /// agent's predicted one at which the agent's prediction uncertainty
-    /// counts half in `σ²(t_k)` of the robustness term, m: `σ²(t_k) =
-    /// (σ0 + σ̇ t_k)² · max_j σ((r_u − gap_jk)/σ_u)`. Default 1 (not tuned):
-    /// an agent counts once
-    /// its disc comes within about a metre of the device's, a little beyond
-    /// the interaction's `r0`.
-    pub uncertainty_r0: f64,
-    /// Width of that logistic ramp, m. Default 0.25 (as `sigma_r`).
-    pub uncertainty_sigma_r: f64,
-    /// Share `∈ [0, 1]` of the force's longitudinal component that acts
-    /// (1: eq. (int_main) as written; 0: the force only steers). Default 0:
-    /// the longitudinal part brakes toward every obstacle ahead and pushes
-    /// past it, though the candidates' collision check already keeps the
-    /// gap; slowing near agents is the robustness term's job. With 1 the
-    /// walker's speed swung 0.75–0.95 m/s around each bollard (ᾱ = 0.5) and
-    /// even with ᾱ = 0.1 the `jerk_long` median on campus_walkway was
-    /// 0.0042 m/s³ (0.00002 with 0; the baseline's 0.0004).
-    pub longitudinal_share: f64,
-}
-
-impl Default for InteractionConfig {
-    fn default() -> Self {
-        Self {
-            alpha_max: 0.1,
-            r0: 0.8,
-            sigma_r: 0.25,
-            closing_gain: 0.5,
-            radius: 8.0,
-            uncertainty_r0: 1.0,
-            uncertainty_sigma_r: 0.25,
-            longitudinal_share: 0.0,
-        }
-    }
-}
+use crate::config::{InteractionConfig, PlannerConfig};
+use crate::error::PlannerError;
+use crate::plan::{Plan, PlanStatus, PlanningState, PolishRecord, TrajectoryPoint};
 
 /// Weight `w ∈ (0, 1)` of an agent's prediction uncertainty at one step:
 /// the logistic `σ((r_u − gap)/σ_u)` of the gap between the device's
@@ -171,13 +111,11 @@ impl Environment for WorldEnv<'_> {
     }
 
     fn d_bounds(&self, s: f64) -> (f64, f64) {
-        let (r, l) = self.world.corridor.bounds(s);
-        let (lo, hi) = (r + self.clearance, l - self.clearance);
-        if lo <= hi {
-            (lo, hi)
-        } else {
-            (0.5 * (r + l), 0.5 * (r + l))
-        }
+        let corridor = &self.world.corridor;
+        corridor.narrowed(s, self.clearance).unwrap_or_else(|| {
+            let c = corridor.centre(s);
+            (c, c)
+        })
     }
 
     fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
@@ -245,7 +183,9 @@ pub(crate) struct Proposed {
     /// `d_nom − d_o` of the last regulation (ALGORITHM.md §2b item 1): where
     /// the corridor cue pulls. 0 when the method does not regulate.
     centre_offset: f64,
-    extents: Vec<Extent>,
+    /// The obstacles' extents in the path frame (what blocks the nominal
+    /// motion, ALGORITHM.md §2b item 1).
+    blockage: PathBlockage,
     /// Arc length at the start of the last refinement, m.
     s0: f64,
     /// The stop of the last regulation (destination, route end).
@@ -289,7 +229,7 @@ impl Proposed {
             terms: Vec::with_capacity(capacity),
             v_nom: 0.0,
             ramp: None,
-            extents: Vec::new(),
+            blockage: PathBlockage::default(),
             near: Vec::new(),
         })
     }
@@ -344,36 +284,15 @@ impl Proposed {
         // the horizon: the nominal path at offset d is blocked when it
         // overlaps one (ALGORITHM.md §2b item 1, "collision-free with the
         // safety margin")
-        self.extents.clear();
-        self.extents.reserve(4 * world.obstacles.len());
-        let rear = start.s - device.bounding_radius();
-        for o in &world.obstacles {
-            // one wholly behind the device and not gaining on it along the
-            // path cannot come to block the way ahead within the horizon
-            // (a slower car following in the lane must not hold the
-            // nominal motion in the next lane after an overtake)
-            if let Some(st) = o.state_at(t0) {
-                let e = path_extent(world, o, &st, start.s, clearance);
-                let tangent = world.reference.eval(e.s[0].max(0.0)).theta;
-                let along = st.velocity[0] * tangent.cos() + st.velocity[1] * tangent.sin();
-                if e.s[1] < rear && along <= start.s_d {
-                    continue;
-                }
-            }
-            for i in 0..=3 {
-                let t = t0 + horizon * f64::from(i) / 3.0;
-                if let Some(st) = o.state_at(t) {
-                    self.extents
-                        .push(path_extent(world, o, &st, start.s, clearance));
-                }
-            }
-        }
-        let extents = &self.extents;
-        let free = |d: f64, s_from: f64, s_to: f64| {
-            extents
-                .iter()
-                .all(|e| e.s[1] < s_from || e.s[0] > s_to || d < e.d[0] || d > e.d[1])
+        let on_path = DeviceOnPath {
+            s: start.s,
+            s_d: start.s_d,
+            rear: start.s - device.bounding_radius(),
+            clearance,
         };
+        self.blockage.build(world, t0, horizon, &on_path);
+        let blockage = &self.blockage;
+        let free = |d: f64, s_from: f64, s_to: f64| blockage.is_free(d, s_from, s_to);
         let prev = previous_plan(&mut self.prev, previous, t0);
         let input = CycleInput {
             start: start.time_form(),
@@ -658,61 +577,15 @@ impl Proposed {
         };
         let mut applied = false;
         if status.is_solved() {
-            copy_row(batch, c, scratch);
+            scratch.copy_row_from(batch, c);
             amble_sampling::to_cartesian(scratch, &world.reference);
             checker.check(scratch, world, state.t, report);
-            if report.feasible == 1 && !crate::planner::beyond(scratch, 0, hard_end) {
+            if report.feasible == 1 && !beyond(scratch, 0, hard_end) {
                 write_row(scratch, 0, state.t, out);
                 applied = true;
             }
         }
         record(name, status.name(), iterations, applied)
-    }
-}
-
-/// An obstacle's footprint at one instant in the path frame around its
-/// projection: `s ∈ [s[0], s[1]]`, and the lateral band `[d[0], d[1]]` that
-/// the device centre must avoid (the footprint widened by the clearance).
-#[derive(Debug, Clone, Copy)]
-struct Extent {
-    s: [f64; 2],
-    d: [f64; 2],
-}
-
-/// The extent of obstacle `o` in state `st`: its shapes rotated into the
-/// path frame at its projection (exact for circles, vertices otherwise), so
-/// a car in the next lane (bounding disc 2.4 m, half-width 0.8 m) does not
-/// block the whole lane.
-fn path_extent(
-    world: &World,
-    o: &amble_world::Obstacle,
-    st: &amble_world::ObstacleState,
-    s_hint: f64,
-    clearance: f64,
-) -> Extent {
-    let pr = world.reference.project(st.pose.x, st.pose.y, Some(s_hint));
-    let rel = st.pose.theta - world.reference.eval(pr.s).theta;
-    let (sn, cs) = rel.sin_cos();
-    let mut s = [f64::INFINITY, f64::NEG_INFINITY];
-    let mut d = [f64::INFINITY, f64::NEG_INFINITY];
-    let mut add = |p: [f64; 2], r: f64| {
-        let (ps, pd) = (p[0] * cs - p[1] * sn, p[0] * sn + p[1] * cs);
-        s = [s[0].min(ps - r), s[1].max(ps + r)];
-        d = [d[0].min(pd - r), d[1].max(pd + r)];
-    };
-    for shape in &o.shapes {
-        match shape {
-            amble_world::Shape::Circle { radius, center } => add(*center, *radius),
-            other => other.for_each_vertex(|v| add(v, 0.0)),
-        }
-    }
-    if !(s[0] <= s[1] && d[0] <= d[1]) {
-        let r = o.bounding_radius();
-        (s, d) = ([-r, r], [-r, r]);
-    }
-    Extent {
-        s: [pr.s + s[0], pr.s + s[1]],
-        d: [pr.d + d[0] - clearance, pr.d + d[1] + clearance],
     }
 }
 
@@ -745,46 +618,11 @@ fn previous_plan<'a>(
     })
 }
 
-/// Copies row `c` of `from` into `to` as its only candidate.
-fn copy_row(from: &CandidateBatch, c: usize, to: &mut CandidateBatch) {
-    to.clear();
-    to.dt = from.dt;
-    to.mode = from.mode;
-    to.resize(1, from.samples);
-    to.meta.push(from.meta[c]);
-    to.converted[0] = from.converted[c];
-    let r = from.row(c);
-    let src = [
-        &from.s,
-        &from.s_d,
-        &from.s_dd,
-        &from.s_ddd,
-        &from.d,
-        &from.d_d,
-        &from.d_dd,
-        &from.d_ddd,
-        &from.d_p,
-        &from.d_pp,
-        &from.x,
-        &from.y,
-        &from.theta,
-        &from.kappa,
-        &from.kappa_dot,
-        &from.v,
-        &from.a,
-        &from.heading_offset,
-    ];
-    for (dst, s) in to.per_sample_mut().into_iter().zip(src) {
-        dst.copy_from_slice(&s[r.clone()]);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use amble_path::ReferencePath;
-    use amble_world::{Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile};
-    use std::f64::consts::FRAC_PI_2;
+    use amble_world::{Corridor, Obstacle, SurfaceProfile};
 
     fn straight_world(obstacles: Vec<Obstacle>) -> World {
         World {
@@ -795,21 +633,6 @@ mod tests {
             surface: SurfaceProfile::default(),
             speed_limit: None,
             dt: 0.1,
-        }
-    }
-
-    fn car_at(x: f64, y: f64, theta: f64) -> Obstacle {
-        Obstacle {
-            id: 7,
-            kind: ObstacleKind::Static,
-            label: "car".into(),
-            shapes: vec![Shape::Rectangle {
-                length: 4.5,
-                width: 1.6,
-                center: [0.0, 0.0],
-                orientation: 0.0,
-            }],
-            motion: Motion::Static(Pose { x, y, theta }),
         }
     }
 
@@ -914,35 +737,5 @@ mod tests {
             assert!(w < last && w > 0.0);
             last = w;
         }
-    }
-
-    #[test]
-    fn path_extent_uses_the_footprint_not_the_bounding_disc() {
-        let world = straight_world(vec![car_at(10.0, 3.5, 0.0), car_at(20.0, 0.0, FRAC_PI_2)]);
-        let extent = |i: usize| {
-            let o = &world.obstacles[i];
-            let st = o.state_at(0.0).unwrap();
-            path_extent(&world, o, &st, 0.0, 0.5)
-        };
-        // aligned with the path: 4.5 m long, 1.6 m wide, widened by 0.5 m
-        let e = extent(0);
-        assert!(
-            (e.s[0] - 7.75).abs() < 1e-9 && (e.s[1] - 12.25).abs() < 1e-9,
-            "{e:?}"
-        );
-        assert!(
-            (e.d[0] - 2.2).abs() < 1e-9 && (e.d[1] - 4.8).abs() < 1e-9,
-            "{e:?}"
-        );
-        // across the path: the long side is lateral
-        let e = extent(1);
-        assert!(
-            (e.s[0] - 19.2).abs() < 1e-9 && (e.s[1] - 20.8).abs() < 1e-9,
-            "{e:?}"
-        );
-        assert!(
-            (e.d[0] + 2.75).abs() < 1e-9 && (e.d[1] - 2.75).abs() < 1e-9,
-            "{e:?}"
-        );
     }
 }

@@ -14,8 +14,9 @@
 use amble_path::CartesianState;
 use amble_world::{GoalKind, GoalRegion, Task, World};
 
-use crate::plan::{Plan, TrajectoryPoint};
-use crate::planner::{PlanError, Planner, PlanningState};
+use crate::error::PlanError;
+use crate::plan::{Plan, PlanningState, TrajectoryPoint};
+use crate::planner::Planner;
 
 /// What the device measured at one instant (odometry, localisation).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

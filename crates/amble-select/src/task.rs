@@ -1,8 +1,10 @@
 //! What the task asks of the speed, shared by every method: the desired
 //! pace (the device's, arriving inside a goal's time window; or the peer's
-//! rule), the stop at a destination, and the route's hard end.
+//! rule), the stop at a destination and the baseline's stopping
+//! candidates, and the route's hard end.
 
 use amble_device::{DeviceKind, DeviceModel};
+use amble_sampling::{CandidateSpec, FrenetStart, Longitudinal, SamplingConfig};
 use amble_world::{GoalKind, StopProfile, Task, World};
 
 /// How the desired speed `v_des` of a cycle is chosen.
@@ -178,6 +180,39 @@ pub fn stop_profile(
         decel,
         jerk,
     })
+}
+
+/// Stopping candidates for the baseline: the position-target quintic to
+/// `(s_stop, 0, 0)` at every terminal time of the grid, for each lateral
+/// target in `d_ends` (a stop already passed is a hold where the device is).
+pub fn push_stop_candidates(
+    specs: &mut Vec<CandidateSpec>,
+    times: &mut Vec<f64>,
+    sampling: &SamplingConfig,
+    start: &FrenetStart,
+    s_stop: f64,
+    d_ends: [f64; 2],
+) {
+    let s1 = s_stop.max(start.s);
+    sampling.terminal_times_into(times);
+    for (i, &t_end) in times.iter().enumerate() {
+        for (j, d_end) in d_ends.into_iter().enumerate() {
+            specs.push(CandidateSpec {
+                t_end,
+                longitudinal: Longitudinal::Position {
+                    s1,
+                    s_d1: 0.0,
+                    s_dd1: 0.0,
+                },
+                d_end,
+                index: [
+                    u16::try_from(i).unwrap_or(u16::MAX),
+                    u16::MAX - 1,
+                    u16::try_from(j).unwrap_or(u16::MAX),
+                ],
+            });
+        }
+    }
 }
 
 #[cfg(test)]

@@ -1,11 +1,80 @@
-//! Candidate costs: the peer's weighted sum (baseline) and the shared
-//! prediction term.
+//! Candidate costs: the peer's weighted sum (baseline), the shared
+//! prediction term, and what each method adds to them.
 
 use amble_sampling::CandidateBatch;
 use amble_world::{StopProfile, World};
 
-use crate::config::{CostWeights, PredictionConfig};
-use crate::plan::CostTerms;
+/// The peer's cost weights (Frenetix default configuration).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostWeights {
+    /// Squared longitudinal jerk integral `∫ s⃛² dt`.
+    pub jerk_long: f64,
+    /// Squared lateral jerk integral `∫ d⃛² dt`.
+    pub jerk_lat: f64,
+    /// `‖v_tail − v_des‖₂ + (v_N − v_des)²`, `v_tail` the last ⌊(N+1)/2⌋
+    /// samples (Eigen's `tail(n/2)` in the peer).
+    pub velocity_offset: f64,
+    /// `(Σ|d_k| + 5|d_N|)/(N + 1 + 4)`, d measured from the reference path.
+    pub distance_to_reference: f64,
+    /// Collision-probability proxy against predicted obstacles.
+    pub prediction: f64,
+}
+
+impl Default for CostWeights {
+    fn default() -> Self {
+        Self {
+            jerk_long: 0.2,
+            jerk_lat: 0.2,
+            velocity_offset: 1.0,
+            distance_to_reference: 5.0,
+            prediction: 0.2,
+        }
+    }
+}
+
+/// The prediction (collision-probability) cost, shared by all methods.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PredictionConfig {
+    /// Position uncertainty of a prediction at t0, m.
+    pub sigma0: f64,
+    /// Its growth rate, m/s.
+    pub sigma_rate: f64,
+    /// Obstacles farther than this from the device are ignored, m.
+    pub radius: f64,
+}
+
+impl Default for PredictionConfig {
+    fn default() -> Self {
+        Self {
+            sigma0: 0.2,
+            sigma_rate: 0.3,
+            radius: 15.0,
+        }
+    }
+}
+
+/// The cost terms of the selected candidate (weighted values).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct CostTerms {
+    /// Longitudinal jerk term.
+    pub jerk_long: f64,
+    /// Lateral jerk term.
+    pub jerk_lat: f64,
+    /// Velocity offset term.
+    pub velocity_offset: f64,
+    /// Distance-to-reference term.
+    pub distance_to_reference: f64,
+    /// Prediction (collision-probability proxy) term.
+    pub prediction: f64,
+    /// Momentum objective J (proposed method).
+    pub momentum: f64,
+    /// λ_ep R_ep.
+    pub endpoint_regulation: f64,
+    /// Sum.
+    pub total: f64,
+}
 
 /// The peer's cost terms of candidate `c` (Frenetix `CostFunctions`):
 /// $$ J_B = w_{jl}\!\int_0^T \dddot s^2 dt + w_{jd}\!\int_0^T \dddot d^2 dt +
@@ -166,6 +235,69 @@ impl PredictionField {
     }
 }
 
+/// What a method adds to the peer's terms when it ranks its candidates.
+#[derive(Debug, Clone, Copy)]
+pub enum Ranking<'a> {
+    /// The peer's terms alone: the baseline, and a refining method whose
+    /// refinement did not run this cycle.
+    Peer,
+    /// The refined objective `J/m` per candidate in place of the peer's
+    /// terms, plus the prediction term: `J_c/m + w_p P_c` (the proposed
+    /// method and momentum_only; the peer's terms are still reported).
+    Refined(&'a [f64]),
+    /// The peer's terms plus `λ_ep R_ep` per candidate (regulation_only,
+    /// and the proposed method's fallback to its unrefined set).
+    Regulated {
+        /// `λ_ep`.
+        lambda_ep: f64,
+        /// `R_ep` per candidate.
+        r_ep: &'a [f64],
+    },
+}
+
+/// What a candidate's cost depends on besides the candidate itself: one
+/// cycle's desired speed, stop, weights and the method's [`Ranking`].
+#[derive(Debug, Clone, Copy)]
+pub struct CostContext<'a> {
+    /// Desired speed `v_des`, m/s.
+    pub desired_speed: f64,
+    /// The task's stop, capping `v_des` at each sample ([`baseline_terms`]).
+    pub stop: Option<&'a StopProfile>,
+    /// The peer's weights.
+    pub weights: &'a CostWeights,
+    /// What the method adds.
+    pub ranking: Ranking<'a>,
+}
+
+impl CostContext<'_> {
+    /// The cost terms of candidate `i` as the cycle ranks it: the peer's
+    /// terms ([`baseline_terms`]) with prediction cost `prediction`, then
+    /// the method's own ([`Ranking`]).
+    #[must_use]
+    pub fn terms(&self, batch: &CandidateBatch, i: usize, prediction: f64) -> CostTerms {
+        let mut terms = baseline_terms(
+            batch,
+            i,
+            self.desired_speed,
+            self.stop,
+            self.weights,
+            prediction,
+        );
+        match self.ranking {
+            Ranking::Refined(j) => {
+                terms.momentum = j[i];
+                terms.total = j[i] + terms.prediction;
+            }
+            Ranking::Regulated { lambda_ep, r_ep } => {
+                terms.endpoint_regulation = lambda_ep * r_ep[i];
+                terms.total += terms.endpoint_regulation;
+            }
+            Ranking::Peer => {}
+        }
+        terms
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -244,6 +376,32 @@ mod tests {
         assert_relative_eq!(u.jerk_long, 3.0, epsilon = 1e-12);
         assert_relative_eq!(u.distance_to_reference, 4.0 / 9.0, epsilon = 1e-12);
         assert_relative_eq!(baseline_terms(&b, 0, 1.0, None, &zero, 0.7).total, 0.0);
+    }
+
+    #[test]
+    fn each_ranking_adds_its_own_term_to_the_peers() {
+        let b = one_candidate();
+        let w = CostWeights::default();
+        let peer = baseline_terms(&b, 0, 1.0, None, &w, 0.7);
+        let ctx = |ranking| CostContext {
+            desired_speed: 1.0,
+            stop: None,
+            weights: &w,
+            ranking,
+        };
+        assert_eq!(ctx(Ranking::Peer).terms(&b, 0, 0.7), peer);
+        // the refined objective replaces the peer's sum, the prediction stays
+        let refined = ctx(Ranking::Refined(&[2.5])).terms(&b, 0, 0.7);
+        assert_relative_eq!(refined.momentum, 2.5);
+        assert_relative_eq!(refined.total, 2.5 + peer.prediction, epsilon = 1e-12);
+        assert_relative_eq!(refined.jerk_long, peer.jerk_long);
+        let regulated = ctx(Ranking::Regulated {
+            lambda_ep: 0.5,
+            r_ep: &[3.0],
+        })
+        .terms(&b, 0, 0.7);
+        assert_relative_eq!(regulated.endpoint_regulation, 1.5);
+        assert_relative_eq!(regulated.total, peer.total + 1.5, epsilon = 1e-12);
     }
 
     #[test]

@@ -1,0 +1,217 @@
+//! Selection (ALGORITHM.md §5): the cheapest feasible candidate, found by
+//! checking every candidate, by checking in ascending cost until one
+//! passes, or under a time budget by a lower bound; and the route's hard
+//! end as a collision.
+
+use std::time::Instant;
+
+use amble_feasibility::{Checker, FeasibilityReport, Reason};
+use amble_sampling::CandidateBatch;
+use amble_world::World;
+
+use crate::cost::{CostContext, CostTerms, PredictionField};
+
+/// The prediction field and the device's bounding radius, m: what a
+/// candidate's prediction cost is read from ([`PredictionField::cost`]).
+pub type Prediction<'a> = (&'a PredictionField, f64);
+
+/// Fills `costs` with every candidate's terms ([`CostContext::terms`]),
+/// with its prediction cost from `prediction` (`None`: 0, the lower bound
+/// that [`budgeted_selection`] starts from); returns the cheapest
+/// candidate that `feasible` passes and its total (lowest index on ties;
+/// `None` without a report or without a feasible finite one).
+pub fn cost_every(
+    batch: &CandidateBatch,
+    ctx: &CostContext<'_>,
+    prediction: Option<Prediction<'_>>,
+    feasible: Option<&FeasibilityReport>,
+    costs: &mut Vec<CostTerms>,
+) -> Option<(usize, f64)> {
+    costs.clear();
+    let mut best: Option<(usize, f64)> = None;
+    for i in 0..batch.len() {
+        let pred = prediction.map_or(0.0, |(field, radius)| field.cost(batch, i, radius));
+        let terms = ctx.terms(batch, i, pred);
+        costs.push(terms);
+        let passes = feasible.is_some_and(|r| r.per_candidate[i].is_empty());
+        if passes && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
+            best = Some((i, terms.total));
+        }
+    }
+    best
+}
+
+/// Whether candidate `c` reaches past `hard_end` (the route's hard end,
+/// [`crate::task::hard_end`]) anywhere on the grid, padding included.
+#[must_use]
+pub fn beyond(batch: &CandidateBatch, c: usize, hard_end: f64) -> bool {
+    batch.s[batch.row(c)].iter().any(|&s| s > hard_end + 1e-9)
+}
+
+/// Records that candidate `i` leaves the mapped route (counted as a
+/// collision with the corridor's end) in a report filled by the checker.
+pub fn mark_beyond(report: &mut FeasibilityReport, i: usize) {
+    let set = &mut report.per_candidate[i];
+    if set.is_empty() {
+        report.feasible -= 1;
+    }
+    if !set.contains(Reason::Collision) {
+        set.insert(Reason::Collision);
+        report.counts[Reason::Collision.index()] += 1;
+    }
+}
+
+/// [`mark_beyond`] for every candidate of a fully checked batch that
+/// reaches past `hard_end`.
+pub fn mark_all_beyond(batch: &CandidateBatch, report: &mut FeasibilityReport, hard_end: f64) {
+    for i in 0..batch.len() {
+        if beyond(batch, i, hard_end) {
+            mark_beyond(report, i);
+        }
+    }
+}
+
+/// Checks candidate `i` alone (its reasons, and reaching past the hard end
+/// as a collision), records it in `report` and `checked`; `true` if it is
+/// feasible.
+pub fn check_one(
+    checker: &Checker,
+    batch: &CandidateBatch,
+    world: &World,
+    i: usize,
+    hard_end: f64,
+    report: &mut FeasibilityReport,
+    checked: &mut [bool],
+) -> bool {
+    let mut set = checker.check_candidate(batch, world, i);
+    if beyond(batch, i, hard_end) {
+        set.insert(Reason::Collision);
+    }
+    report.per_candidate[i] = set;
+    checked[i] = true;
+    for r in set.iter() {
+        report.counts[r.index()] += 1;
+    }
+    let feasible = set.is_empty();
+    if feasible {
+        report.feasible += 1;
+    }
+    feasible
+}
+
+/// What the lazy selections read and fill: the cycle's checker, batch and
+/// buffers (the checker prepared for this batch, `report.per_candidate`
+/// and `checked` sized to it).
+#[derive(Debug)]
+pub struct Lazy<'a> {
+    /// The checker, prepared for this cycle's world.
+    pub checker: &'a Checker,
+    /// The candidates.
+    pub batch: &'a CandidateBatch,
+    /// The world.
+    pub world: &'a World,
+    /// The route's hard end, m ([`beyond`]).
+    pub hard_end: f64,
+    /// Each checked candidate's reasons, and the counts.
+    pub report: &'a mut FeasibilityReport,
+    /// Per candidate: checked.
+    pub checked: &'a mut [bool],
+    /// Candidate indices in ascending cost (reused).
+    pub order: &'a mut Vec<usize>,
+}
+
+impl Lazy<'_> {
+    /// `order` = the candidates of finite cost, ascending, ties by index.
+    fn sort(&mut self, costs: &[CostTerms]) {
+        self.order.clear();
+        self.order
+            .extend((0..costs.len()).filter(|&i| costs[i].total.is_finite()));
+        self.order
+            .sort_unstable_by(|&a, &b| costs[a].total.total_cmp(&costs[b].total).then(a.cmp(&b)));
+    }
+
+    fn check(&mut self, i: usize) -> bool {
+        check_one(
+            self.checker,
+            self.batch,
+            self.world,
+            i,
+            self.hard_end,
+            self.report,
+            self.checked,
+        )
+    }
+}
+
+/// Checks the candidates in ascending cost (ties by index, so the winner
+/// is the one a check of every candidate selects) until one passes,
+/// recording each checked one; returns the winner and its cost.
+pub fn cheapest_feasible(mut lazy: Lazy<'_>, costs: &[CostTerms]) -> Option<(usize, f64)> {
+    lazy.sort(costs);
+    for n in 0..lazy.order.len() {
+        let i = lazy.order[n];
+        if lazy.check(i) {
+            return Some((i, costs[i].total));
+        }
+    }
+    None
+}
+
+/// Selection under a time budget: the candidates in ascending order of
+/// their cost without the prediction term (in `costs`, from
+/// [`cost_every`] without a field; a lower bound, the term being ≥ 0),
+/// each given its prediction cost (weighted by `weight`) and, if then
+/// cheaper than the best feasible one so far, checked (stopping at its
+/// first failed check). It ends when the next lower bound is no less than
+/// the best feasible total (the cheapest feasible candidate is then found,
+/// as without a budget) or at the deadline (returning the best found: late
+/// by at most one candidate's work); the second value says whether the
+/// deadline cut it. Candidates never reached keep an infinite cost and
+/// count as unchecked.
+pub fn budgeted_selection(
+    mut lazy: Lazy<'_>,
+    costs: &mut [CostTerms],
+    prediction: Prediction<'_>,
+    weight: f64,
+    deadline: Instant,
+) -> (Option<(usize, f64)>, bool) {
+    let (field, radius) = prediction;
+    lazy.sort(costs);
+    let mut best: Option<(usize, f64)> = None;
+    let mut cut = false;
+    let mut reached = 0;
+    for n in 0..lazy.order.len() {
+        let i = lazy.order[n];
+        let bound = costs[i].total;
+        if best.is_some_and(|(_, b)| bound >= b) {
+            reached = n;
+            break;
+        }
+        if Instant::now() >= deadline {
+            cut = true;
+            reached = n;
+            break;
+        }
+        reached = n + 1;
+        let pred = field.cost(lazy.batch, i, radius);
+        let terms = &mut costs[i];
+        // the total as `CostContext::terms` forms it (+ w·P last)
+        let p = weight * pred;
+        terms.prediction = p;
+        terms.total += p;
+        let total = terms.total;
+        if !(total.is_finite() && best.is_none_or(|(_, b)| total < b)) {
+            continue;
+        }
+        if lazy.check(i) {
+            best = Some((i, total));
+        }
+    }
+    // the candidates never reached: their total is unknown (and, when
+    // the bound ended the loop, no less than the winner's)
+    for &i in &lazy.order[reached.min(lazy.order.len())..] {
+        costs[i].prediction = f64::INFINITY;
+        costs[i].total = f64::INFINITY;
+    }
+    (best, cut)
+}
