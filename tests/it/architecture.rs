@@ -120,6 +120,24 @@ fn dependency_edges_match_architecture_md() {
             "amble-regulation depends on {forbidden}"
         );
     }
+    // amble-select: costs, selection and the emergency stop, shared by
+    // both methods; never the facade, the loaders, the regulation or the
+    // refinement
+    assert_eq!(
+        ws.amble_deps("amble-select"),
+        set(&[
+            "amble-device",
+            "amble-feasibility",
+            "amble-path",
+            "amble-sampling",
+            "amble-world"
+        ]),
+        "amble-select"
+    );
+    assert!(
+        ws.amble_deps("amble").contains("amble-select"),
+        "the facade wires amble-select"
+    );
     // amble-eval depends on the facade, never the other way round
     assert!(
         !ws.amble_deps("amble").contains("amble-eval"),
@@ -296,4 +314,402 @@ fn there_is_one_quantile_definition() {
         offenders.is_empty(),
         "quantiles of their own: {offenders:?}"
     );
+}
+
+/// The facade's modules (`crates/amble/src/*.rs`): the module name and its
+/// non-test code, comments and the contents of string and character
+/// literals blanked (line breaks kept, so line numbers hold).
+fn facade_modules() -> Vec<(String, String)> {
+    let dir = root().join("crates/amble/src");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    files.sort();
+    assert!(files.len() > 3, "no facade sources under {}", dir.display());
+    files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let name = f.file_stem().unwrap().to_string_lossy().into_owned();
+            (name, code_only(non_test(&text)))
+        })
+        .collect()
+}
+
+/// `text` up to its unit-test module (`#[cfg(test)]` then `mod tests`).
+fn non_test(text: &str) -> &str {
+    let mut offset = 0;
+    let mut lines = text.split_inclusive('\n').peekable();
+    while let Some(line) = lines.next() {
+        if line.trim() == "#[cfg(test)]"
+            && lines
+                .peek()
+                .is_some_and(|next| next.trim_start().starts_with("mod tests"))
+        {
+            return &text[..offset];
+        }
+        offset += line.len();
+    }
+    text
+}
+
+/// `code` with comments and the contents of string and character literals
+/// replaced by spaces (line breaks kept). Raw strings are not handled: the
+/// facade has none, and one would only blank less.
+fn code_only(code: &str) -> String {
+    let c: Vec<char> = code.chars().collect();
+    let mut out = String::with_capacity(code.len());
+    let blank = |ch: char| if ch == '\n' { '\n' } else { ' ' };
+    let mut i = 0;
+    while i < c.len() {
+        match (c[i], c.get(i + 1).copied()) {
+            ('/', Some('/')) => {
+                while i < c.len() && c[i] != '\n' {
+                    out.push(' ');
+                    i += 1;
+                }
+            }
+            ('/', Some('*')) => {
+                while i < c.len() && !(c[i] == '*' && c.get(i + 1) == Some(&'/')) {
+                    out.push(blank(c[i]));
+                    i += 1;
+                }
+                out.push_str("  ");
+                i += 2;
+            }
+            ('"', _) => {
+                out.push('"');
+                i += 1;
+                while i < c.len() && c[i] != '"' {
+                    if c[i] == '\\' {
+                        out.push(' ');
+                        i += 1;
+                    }
+                    if i < c.len() {
+                        out.push(blank(c[i]));
+                        i += 1;
+                    }
+                }
+                out.push('"');
+                i += 1;
+            }
+            // a character literal ('x', '\n', '{'), not a lifetime ('a)
+            ('\'', Some(next))
+                if (next == '\\' && c.get(i + 3) == Some(&'\'')) || c.get(i + 2) == Some(&'\'') =>
+            {
+                let len = if next == '\\' { 4 } else { 3 };
+                out.push_str(&" ".repeat(len));
+                i += len;
+            }
+            (ch, _) => {
+                out.push(ch);
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Every `fn` with a body in `code` (as [`code_only`] leaves it): its name,
+/// first line (1-based) and length in lines, signature to closing brace.
+fn functions(code: &str) -> Vec<(String, usize, usize)> {
+    let bytes = code.as_bytes();
+    let ident = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
+    let mut found = Vec::new();
+    let mut i = 0;
+    while let Some(k) = code[i..].find("fn ") {
+        let at = i + k;
+        i = at + 3;
+        if at > 0 && ident(bytes[at - 1]) {
+            continue;
+        }
+        let name: String = code[i..]
+            .chars()
+            .take_while(|&ch| ch.is_alphanumeric() || ch == '_')
+            .collect();
+        if name.is_empty() {
+            continue;
+        }
+        // the body's opening brace: the first `{` or `;` outside brackets
+        let mut depth = 0i32;
+        let mut j = i;
+        let open = loop {
+            match bytes.get(j) {
+                None => break None,
+                Some(b'(' | b'[') => depth += 1,
+                Some(b')' | b']') => depth -= 1,
+                Some(b';') if depth == 0 => break None,
+                Some(b'{') if depth == 0 => break Some(j),
+                _ => {}
+            }
+            j += 1;
+        };
+        let Some(open) = open else { continue };
+        let mut braces = 0i32;
+        let mut end = open;
+        for (n, &b) in bytes[open..].iter().enumerate() {
+            match b {
+                b'{' => braces += 1,
+                b'}' => braces -= 1,
+                _ => {}
+            }
+            if braces == 0 {
+                end = open + n;
+                break;
+            }
+        }
+        let line = code[..at].matches('\n').count() + 1;
+        let lines = code[at..=end].matches('\n').count() + 1;
+        found.push((name, line, lines));
+    }
+    found
+}
+
+/// The facade modules each module names through `crate::` (directly, or
+/// through a name `lib.rs` re-exports from a module).
+fn module_imports(modules: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>> {
+    let names: BTreeSet<&str> = modules.iter().map(|(n, _)| n.as_str()).collect();
+    // the crate root's re-exports: `pub use module::{A, B}` / `pub use module::A`
+    let mut reexport: BTreeMap<String, String> = BTreeMap::new();
+    let lib = &modules.iter().find(|(n, _)| n == "lib").expect("lib.rs").1;
+    for stmt in lib.split(';') {
+        let Some(rest) = stmt.trim().strip_prefix("pub use ") else {
+            continue;
+        };
+        let Some((module, items)) = rest.split_once("::") else {
+            continue;
+        };
+        if !names.contains(module) {
+            continue;
+        }
+        for item in items.trim_matches(|ch| ch == '{' || ch == '}').split(',') {
+            let item = item.trim();
+            if !item.is_empty() {
+                reexport.insert(item.to_string(), module.to_string());
+            }
+        }
+    }
+    let first_segments = |path: &str| -> Vec<String> {
+        let path = path.trim_start();
+        if let Some(group) = path.strip_prefix('{') {
+            let group = group.split('}').next().unwrap_or("");
+            group
+                .split(',')
+                .map(|p| p.trim().split("::").next().unwrap_or("").to_string())
+                .collect()
+        } else {
+            vec![
+                path.chars()
+                    .take_while(|&ch| ch.is_alphanumeric() || ch == '_')
+                    .collect(),
+            ]
+        }
+    };
+    let mut graph = BTreeMap::new();
+    for (name, code) in modules {
+        if name == "lib" {
+            continue;
+        }
+        let mut deps = BTreeSet::new();
+        for (k, _) in code.match_indices("crate::") {
+            for seg in first_segments(&code[k + "crate::".len()..]) {
+                let target = if names.contains(seg.as_str()) {
+                    Some(seg)
+                } else {
+                    reexport.get(&seg).cloned()
+                };
+                if let Some(t) = target.filter(|t| t != name) {
+                    deps.insert(t);
+                }
+            }
+        }
+        graph.insert(name.clone(), deps);
+    }
+    graph
+}
+
+/// A circle in `graph`, as the modules along it, if there is one.
+fn find_circle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        graph: &BTreeMap<String, BTreeSet<String>>,
+        node: &str,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(k) = path.iter().position(|p| p == node) {
+            let mut circle = path[k..].to_vec();
+            circle.push(node.to_string());
+            return Some(circle);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.to_string());
+        for next in graph.get(node).into_iter().flatten() {
+            if let Some(c) = visit(graph, next, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    graph
+        .keys()
+        .find_map(|n| visit(graph, n, &mut Vec::new(), &mut done))
+}
+
+/// Calls that mark numeric work: the transcendental and root functions an
+/// algorithm (a cost, a force, a distance) is made of.
+const FLOAT_MATH: [&str; 11] = [
+    ".exp(",
+    ".ln(",
+    ".sqrt(",
+    ".hypot(",
+    ".powi(",
+    ".powf(",
+    ".sin(",
+    ".cos(",
+    ".sin_cos(",
+    ".atan2(",
+    ".tanh(",
+];
+
+/// The facade functions allowed to call [`FLOAT_MATH`], with why.
+const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 5] = [
+    // the start point's check that the device faces along the path
+    ("planner", "start_point", "heading check"),
+    // the session compares a measurement with the plan's sample
+    ("session", "continuation", "tracking error"),
+    // the proposed method's environment adapter (issue 13 owns it this
+    // round; issue 14 names its interaction and uncertainty terms for
+    // amble-momentum)
+    ("proposed", "interaction", "eq. (int_main), to move"),
+    ("proposed", "build_environment", "F_int inputs, σ², to move"),
+    ("proposed", "uncertainty_weight", "σ² ramp, to move"),
+];
+
+/// The facade's non-test code, lines that hold code, per module (`*`: the
+/// whole facade): wiring and settings. A budget that a new algorithm in
+/// the facade overruns: the sizes after issue 14 moved costs, selection,
+/// the emergency stop, the task's speed rule, the path-frame extents and
+/// the row copies out (3 300 lines before, 2 617 after), rounded up by
+/// about 2 %. Raise one only for wiring or settings; `proposed` is to
+/// shrink when its environment terms move to `amble-momentum`.
+const FACADE_BUDGET: [(&str, usize); 10] = [
+    ("config", 230),
+    ("config_check", 240),
+    ("config_doc", 420),
+    ("error", 50),
+    ("lib", 45),
+    ("plan", 100),
+    ("planner", 800),
+    ("proposed", 530),
+    ("session", 290),
+    ("*", 2650),
+];
+
+/// Longest function the facade may hold, lines (issue 14: "no function
+/// over ~120 lines").
+const MAX_FN_LINES: usize = 120;
+
+fn code_lines(code: &str) -> usize {
+    code.lines().filter(|l| !l.trim().is_empty()).count()
+}
+
+/// Issue 14: the facade holds wiring only. Its modules import each other
+/// without a circle, no function is longer than [`MAX_FN_LINES`], only the
+/// functions of [`FLOAT_MATH_ALLOWED`] call [`FLOAT_MATH`], and each
+/// module keeps to its budget of [`FACADE_BUDGET`].
+#[test]
+fn the_facade_holds_wiring_only() {
+    let modules = facade_modules();
+    let graph = module_imports(&modules);
+    assert!(
+        graph.values().any(|d| !d.is_empty()),
+        "no imports found: the scanner is broken"
+    );
+    assert_eq!(find_circle(&graph), None, "an import circle: {graph:?}");
+    let mut problems = Vec::new();
+    for (name, code) in &modules {
+        for (f, line, lines) in functions(code) {
+            if lines > MAX_FN_LINES {
+                problems.push(format!("{name}.rs:{line}: fn {f} is {lines} lines"));
+            }
+        }
+        for (f, line, lines) in functions(code) {
+            let body: String = code.lines().skip(line - 1).take(lines).collect();
+            let allowed = FLOAT_MATH_ALLOWED
+                .iter()
+                .any(|(m, g, _)| m == name && *g == f);
+            if !allowed && FLOAT_MATH.iter().any(|call| body.contains(call)) {
+                problems.push(format!("{name}.rs:{line}: fn {f} does numeric work"));
+            }
+        }
+        let budget = FACADE_BUDGET
+            .iter()
+            .find(|(m, _)| m == name)
+            .map(|(_, b)| *b);
+        match budget {
+            Some(b) if code_lines(code) > b => problems.push(format!(
+                "{name}.rs: {} lines of code, budget {b}",
+                code_lines(code)
+            )),
+            Some(_) => {}
+            None => problems.push(format!("{name}.rs: a new facade module without a budget")),
+        }
+    }
+    let total: usize = modules.iter().map(|(_, c)| code_lines(c)).sum();
+    let whole = FACADE_BUDGET.iter().find(|(m, _)| *m == "*").unwrap().1;
+    if total > whole {
+        problems.push(format!("the facade: {total} lines of code, budget {whole}"));
+    }
+    assert!(problems.is_empty(), "{problems:#?}");
+}
+
+/// The scanner behind [`the_facade_holds_wiring_only`] finds what it
+/// looks for: a circle, a long function, a function and its body, and
+/// comments and strings left out.
+#[test]
+fn the_facade_scanner_finds_circles_long_functions_and_math() {
+    let graph: BTreeMap<String, BTreeSet<String>> = [
+        ("a", vec!["b"]),
+        ("b", vec!["c"]),
+        ("c", vec!["a"]),
+        ("d", vec![]),
+    ]
+    .into_iter()
+    .map(|(n, d)| (n.to_string(), d.into_iter().map(String::from).collect()))
+    .collect();
+    let circle = find_circle(&graph).expect("the circle a → b → c → a");
+    assert_eq!(circle.first(), circle.last());
+    assert_eq!(circle.len(), 4);
+    let mut acyclic = graph.clone();
+    acyclic.get_mut("c").unwrap().clear();
+    assert_eq!(find_circle(&acyclic), None);
+
+    let body = "    let x = 1;\n".repeat(130);
+    let code = code_only(&format!(
+        "// fn commented() {{}}\nfn short(a: [u8; 2]) -> u8 {{ a[0] }}\n\
+         pub(crate) fn long() {{\n{body}    let s = \"fn in_a_string() {{\";\n}}\n\
+         fn math(x: f64) -> f64 {{\n    x.sqrt()\n}}\n"
+    ));
+    let fns = functions(&code);
+    let names: Vec<&str> = fns.iter().map(|(n, _, _)| n.as_str()).collect();
+    assert_eq!(names, ["short", "long", "math"]);
+    assert_eq!((fns[1].1, fns[1].2), (3, 133));
+    assert!(fns[1].2 > MAX_FN_LINES);
+    let (_, line, lines) = &fns[2];
+    let math: String = code.lines().skip(line - 1).take(*lines).collect();
+    assert!(FLOAT_MATH.iter().any(|call| math.contains(call)));
+
+    let modules = vec![
+        ("lib".to_string(), "pub use b::{B, C};\n".to_string()),
+        ("a".to_string(), "use crate::B;\n".to_string()),
+        ("b".to_string(), "use crate::a::X;\n".to_string()),
+    ];
+    let graph = module_imports(&modules);
+    assert!(find_circle(&graph).is_some(), "{graph:?}");
+    let text = "fn a() {}\n#[cfg(test)]\nmod tests {\n    fn b() {}\n}\n";
+    assert_eq!(non_test(text), "fn a() {}\n");
 }

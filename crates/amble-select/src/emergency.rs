@@ -253,3 +253,122 @@ impl EmergencyStop {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_feasibility::FeasibilityConfig;
+    use amble_path::ReferencePath;
+    use amble_world::{Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile};
+
+    /// A straight walkway with a wall across it `gap` m ahead of the
+    /// walker's front at `x = 5`, and the checker prepared for it.
+    fn blocked(gap: f64) -> (World, Checker, amble_device::DeviceModel) {
+        let device = amble_device::bundled_walker();
+        let wall = Obstacle {
+            id: 1,
+            kind: ObstacleKind::Static,
+            label: "wall".into(),
+            shapes: vec![Shape::Rectangle {
+                length: 0.2,
+                width: 4.0,
+                center: [0.0, 0.0],
+                orientation: 0.0,
+            }],
+            motion: Motion::Static(Pose {
+                x: 5.0 + device.front_extent() + gap + 0.1,
+                y: 0.0,
+                theta: 0.0,
+            }),
+        };
+        let world = World {
+            name: "wall".into(),
+            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
+            corridor: Corridor::constant(-1.1, 1.1).unwrap(),
+            obstacles: vec![wall],
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        };
+        let checker = Checker::new(FeasibilityConfig::default(), &device).unwrap();
+        (world, checker, device)
+    }
+
+    fn stop(gap: f64, s_d: f64, s_dd: f64) -> (Vec<TrajectoryPoint>, amble_device::DeviceModel) {
+        let (world, mut checker, device) = blocked(gap);
+        let sampling = SamplingConfig::default();
+        let start = FrenetStart {
+            s: 5.0,
+            s_d,
+            s_dd,
+            ..FrenetStart::default()
+        };
+        let mut probe = CandidateBatch::default();
+        let spec = [CandidateSpec {
+            t_end: sampling.horizon,
+            longitudinal: Longitudinal::VelocityKeeping {
+                s_d1: s_d,
+                s_dd1: 0.0,
+            },
+            d_end: 0.0,
+            index: [0; 3],
+        }];
+        let mode = LateralMode::LowSpeed;
+        amble_sampling::fill(&mut probe, sampling.grid(), &start, &spec, mode).unwrap();
+        amble_sampling::to_cartesian(&mut probe, &world.reference);
+        checker.prepare(&probe, &world, 0.0);
+        let input = StopInput {
+            start: &start,
+            mode,
+            sampling: &sampling,
+            limits: &device.limits,
+            hard_end: f64::INFINITY,
+            t0: 0.0,
+        };
+        let mut out = Vec::new();
+        EmergencyStop::with_samples(sampling.grid().samples())
+            .plan(&input, &checker, &world, &mut out);
+        assert_eq!(out.len(), sampling.grid().samples());
+        (out, device)
+    }
+
+    /// The stop never speeds up or reverses, keeps its lateral offset and
+    /// brakes within the device's limit; from rest-reachable speeds it
+    /// ends at rest.
+    #[test]
+    fn the_stop_is_monotone_and_within_the_brake_limit() {
+        for (s_d, s_dd) in [(0.3, 0.0), (0.8, 0.0), (1.3, 0.0)] {
+            let (traj, device) = stop(0.1, s_d, s_dd);
+            let brake = device.limits.brake_limit();
+            for w in traj.windows(2) {
+                assert!(w[1].s_d <= w[0].s_d + 1e-9, "{s_d}/{s_dd}: speeds up");
+                assert!(w[1].s >= w[0].s - 1e-9, "{s_d}/{s_dd}: reverses");
+            }
+            for p in &traj {
+                assert!(p.s_dd >= -brake - 1e-9, "{s_d}/{s_dd}: {} m/s²", p.s_dd);
+                assert!(p.d.abs() < 1e-9 && p.x.is_finite() && p.v.is_finite());
+            }
+            if s_d < 1.0 {
+                assert!(traj.last().unwrap().s_d.abs() < 1e-6, "{s_d}/{s_dd}");
+            }
+        }
+    }
+
+    /// Where the gentle stop (from 1 m/s over the 3 s horizon, about
+    /// 1.6 m) reaches a wall that full braking (1 m at 0.5 m/s²) stops
+    /// short of, full braking is taken.
+    #[test]
+    fn full_braking_where_the_gentle_stop_collides() {
+        let (free, _) = stop(5.0, 1.0, 0.0);
+        let (walled, device) = stop(1.45, 1.0, 0.0);
+        let travel = |t: &[TrajectoryPoint]| t.last().unwrap().s - t[0].s;
+        assert!(
+            travel(&walled) < travel(&free) - 0.1,
+            "{} vs {}",
+            travel(&walled),
+            travel(&free)
+        );
+        let brake = device.limits.brake_limit();
+        assert!((walled[0].s_dd + brake).abs() < 1e-9, "{}", walled[0].s_dd);
+    }
+}
