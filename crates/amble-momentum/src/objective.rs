@@ -143,6 +143,45 @@ fn potential_grad(k: f64, f: f64, e: f64) -> f64 {
     }
 }
 
+/// The longitudinal environment of one candidate column, per step: what
+/// depends on `(s_k, ṡ_k)` alone (`v_des(s_k)`, `d_c(s_k)`, the pace cue),
+/// kept for the next column. The candidates of one longitudinal target (the
+/// lattice's lateral values, in a row) share their sampled `s(t)`, so
+/// [`Problem::linear_cached`] and [`Problem::terms_cached`] evaluate it
+/// once per target instead of once per candidate, with the same result bit
+/// for bit: the key is the exact bits of `(s_k, ṡ_k)`. Valid for one
+/// [`Problem`] (one environment): [`invalidate`](Self::invalidate) it
+/// before another.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LongCache {
+    key: Vec<u64>,
+    vals: Vec<[f64; 3]>,
+    valid: bool,
+}
+
+impl LongCache {
+    /// Forgets the kept column (a new problem, or another environment).
+    pub(crate) fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Whether the kept values belong to the stacked states `xs` (their
+    /// `(s_k, ṡ_k)`, `k = 1..=n`, bit for bit); if not, `xs`'s become the
+    /// key and the caller fills every `vals[k]`.
+    fn matches(&mut self, xs: &[f64], n: usize) -> bool {
+        let bits = (1..=n).flat_map(|k| [xs[3 * k].to_bits(), xs[3 * k + 1].to_bits()]);
+        if self.valid && self.key.len() == 2 * n && self.key.iter().copied().eq(bits.clone()) {
+            return true;
+        }
+        self.key.clear();
+        self.key.extend(bits);
+        self.vals.clear();
+        self.vals.resize(n + 1, [0.0; 3]);
+        self.valid = true;
+        false
+    }
+}
+
 /// Quadratic model of `J` at an iterate, per axis `½ XᵀQX + qᵀX + ½ R‖U‖²`,
 /// plus the shared pieces of one cycle.
 pub(crate) struct Problem<'a, E: Environment + ?Sized> {
@@ -238,24 +277,58 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         out_s: &mut [f64],
         out_d: &mut [f64],
     ) {
+        self.linear_cached(t, ps, pd, xs, xd, out_s, out_d, None);
+    }
+
+    /// [`linear`](Self::linear), with the longitudinal environment
+    /// (`v_des(s_k)`, `d_c(s_k)` and the pace cue's saturation correction)
+    /// taken from `cache` when the column before had the same `(s_k, ṡ_k)`
+    /// bit for bit (candidates of one longitudinal target share them), and
+    /// kept there otherwise: the same values, computed once.
+    #[expect(clippy::too_many_arguments, reason = "hot loop over plain slices")]
+    pub(crate) fn linear_cached(
+        &self,
+        t: &TerminalTarget,
+        ps: &[f64],
+        pd: &[f64],
+        xs: &[f64],
+        xd: &[f64],
+        out_s: &mut [f64],
+        out_d: &mut [f64],
+        mut cache: Option<&mut LongCache>,
+    ) {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
         let v_bar = self.shared.v_bar();
         out_s[..3].fill(0.0);
         out_d[..3].fill(0.0);
+        let hit = cache.as_deref_mut().is_some_and(|c| c.matches(xs, n));
+        let (kv, kd) = (
+            if active(w.k_v, w.f_s) { w.k_v } else { 0.0 },
+            if active(w.k_d, w.f_d) { w.k_d } else { 0.0 },
+        );
         for k in 1..=n {
             let i = 3 * k;
             let (s, s_d, d, d_d) = (xs[i], xs[i + 1], xd[i], xd[i + 1]);
-            let v_des = self.env.v_des(s);
-            let d_c = self.env.d_centre(s);
-            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             // Quadratic part ½k(x − x*)² in the Hessian; the rest of the
             // saturated gradient, f tanh(k e/f) − k e, frozen at the iterate.
-            let (es, ed) = (s_d - v_des, d - d_c);
-            let (kv, kd) = (
-                if active(w.k_v, w.f_s) { w.k_v } else { 0.0 },
-                if active(w.k_d, w.f_d) { w.k_d } else { 0.0 },
-            );
-            let corr_s = potential_grad(w.k_v, w.f_s, es) - kv * es;
+            let [v_des, d_c, corr_s] = match cache.as_deref_mut() {
+                Some(c) if hit => c.vals[k],
+                slot => {
+                    let v_des = self.env.v_des(s);
+                    let es = s_d - v_des;
+                    let v = [
+                        v_des,
+                        self.env.d_centre(s),
+                        potential_grad(w.k_v, w.f_s, es) - kv * es,
+                    ];
+                    if let Some(c) = slot {
+                        c.vals[k] = v;
+                    }
+                    v
+                }
+            };
+            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
+            let ed = d - d_c;
             let corr_d = potential_grad(w.k_d, w.f_d, ed) - kd * ed;
             out_s[i] = -dt * 2.0 * w.tr * ps[k];
             out_s[i + 1] = dt * (-w.kin * v_bar[k][0] - kv * v_des + corr_s - w.int * f[0]);
@@ -287,18 +360,52 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         us: &[f64],
         ud: &[f64],
     ) -> ObjectiveTerms {
+        self.terms_cached(t, ps, pd, xs, xd, us, ud, None)
+    }
+
+    /// [`terms`](Self::terms), with the pace cue's potential and `d_c(s_k)`
+    /// taken from `cache` when the column before had the same
+    /// `(s_k, ṡ_k)` bit for bit, and kept there otherwise (as
+    /// [`linear_cached`](Self::linear_cached)).
+    #[expect(clippy::too_many_arguments, reason = "plain slices of one candidate")]
+    pub(crate) fn terms_cached(
+        &self,
+        t: &TerminalTarget,
+        ps: &[f64],
+        pd: &[f64],
+        xs: &[f64],
+        xd: &[f64],
+        us: &[f64],
+        ud: &[f64],
+        mut cache: Option<&mut LongCache>,
+    ) -> ObjectiveTerms {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
         let v_bar = self.shared.v_bar();
         let mut o = ObjectiveTerms::default();
+        let hit = cache.as_deref_mut().is_some_and(|c| c.matches(xs, n));
         for k in 1..=n {
             let i = 3 * k;
             let (s, s_d, s_dd, d, d_d, d_dd) =
                 (xs[i], xs[i + 1], xs[i + 2], xd[i], xd[i + 1], xd[i + 2]);
+            let [pace, d_c, _] = match cache.as_deref_mut() {
+                Some(c) if hit => c.vals[k],
+                slot => {
+                    let v = [
+                        potential(w.k_v, w.f_s, s_d - self.env.v_des(s)),
+                        self.env.d_centre(s),
+                        0.0,
+                    ];
+                    if let Some(c) = slot {
+                        c.vals[k] = v;
+                    }
+                    v
+                }
+            };
             let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             let (dvs, dvd) = (s_d - v_bar[k][0], d_d - v_bar[k][1]);
             o.kinetic += dt * 0.5 * w.kin * (dvs * dvs + dvd * dvd);
-            o.assist_pace += dt * potential(w.k_v, w.f_s, s_d - self.env.v_des(s));
-            o.assist_corridor += dt * potential(w.k_d, w.f_d, d - self.env.d_centre(s));
+            o.assist_pace += dt * pace;
+            o.assist_corridor += dt * potential(w.k_d, w.f_d, d - d_c);
             o.interaction -= dt * w.int * (f[0] * s_d + f[1] * d_d);
             o.momentum_change += dt * w.lam_s * (s_dd * s_dd + d_dd * d_dd);
             o.robustness += dt * w.lam_u * self.sigma2[k] * (1.0 + w.c_u * s_d * s_d);

@@ -17,7 +17,7 @@ use crate::env::Environment;
 use crate::error::{Error, Result};
 use crate::inputs::{SharedInputs, TerminalTarget, Trajectory, check_batch, write_row};
 use crate::model::{Axis, Condensed};
-use crate::objective::{Hessian, ObjectiveTerms, Problem, Weights};
+use crate::objective::{Hessian, LongCache, ObjectiveTerms, Problem, Weights};
 
 /// What one call of [`Refiner::refine_batch`] did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -77,6 +77,17 @@ struct Scratch {
     /// Their jerks / right-hand sides, compact (`N × K`) per axis.
     us_k: Mat<f64>,
     ud_k: Mat<f64>,
+    /// The longitudinal environment of the last column, for the right-hand
+    /// sides and for the scoring ([`LongCache`]).
+    rhs_cache: LongCache,
+    score_cache: LongCache,
+}
+
+/// One worker's buffers for right-hand sides: one column's linear terms per
+/// axis and the longitudinal environment of the column before.
+struct RhsBuf {
+    b: [Vec<f64>; 2],
+    cache: LongCache,
 }
 
 /// The sampled polynomials' positions of the last refined batch, kept for
@@ -109,6 +120,8 @@ impl Default for Scratch {
             active: Vec::new(),
             us_k: z(),
             ud_k: z(),
+            rhs_cache: LongCache::default(),
+            score_cache: LongCache::default(),
         }
     }
 }
@@ -493,10 +506,19 @@ impl Refiner {
         // Right-hand side −Gᵀ(Q F ξ_0 + q) of candidate column j, with one
         // column's linear terms in (b_s, b_d).
         let rhs =
-            |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], b: &mut [Vec<f64>; 2]| {
-                let [b_s, b_d] = b;
+            |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
+                let [b_s, b_d] = &mut buf.b;
                 let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
-                problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d);
+                problem.linear_cached(
+                    &targets[j],
+                    ps,
+                    pd,
+                    xs,
+                    xd,
+                    b_s,
+                    b_d,
+                    Some(&mut buf.cache),
+                );
                 for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
                     *b += q * f;
                 }
@@ -511,13 +533,20 @@ impl Refiner {
                     *b += c0[1];
                 }
             };
-        let mut b = [
-            std::mem::take(&mut scratch.b_s),
-            std::mem::take(&mut scratch.b_d),
-        ];
-        for v in &mut b {
+        let mut b = RhsBuf {
+            b: [
+                std::mem::take(&mut scratch.b_s),
+                std::mem::take(&mut scratch.b_d),
+            ],
+            cache: std::mem::take(&mut scratch.rhs_cache),
+        };
+        for v in &mut b.b {
             v.resize(rows, 0.0);
         }
+        // this problem's environment: nothing kept from the last one
+        b.cache.invalidate();
+        let mut score_cache = std::mem::take(&mut scratch.score_cache);
+        score_cache.invalidate();
         // Screening: after the first pass (the exact quadratic refinement
         // of every candidate, linearised at its sampled polynomial), the
         // relinearised passes run on the `relinearise_best` candidates best
@@ -539,6 +568,7 @@ impl Refiner {
                         scratch,
                         terms,
                         *parallel,
+                        &mut score_cache,
                     );
                     select_best(terms, config.relinearise_best, &mut scratch.active);
                 }
@@ -559,7 +589,10 @@ impl Refiner {
                     [&scratch.xs, &scratch.xd],
                 )
                 .for_each_init(
-                    || [vec![0.0; rows], vec![0.0; rows]],
+                    || RhsBuf {
+                        b: [vec![0.0; rows], vec![0.0; rows]],
+                        cache: LongCache::default(),
+                    },
                     |b, (j, u, x)| rhs(j, x, u, b),
                 );
             } else {
@@ -599,7 +632,8 @@ impl Refiner {
                 }
             }
         }
-        [scratch.b_s, scratch.b_d] = b;
+        [scratch.b_s, scratch.b_d] = b.b;
+        scratch.rhs_cache = b.cache;
         (scratch.fs, scratch.fd) = (fs_buf, fd_buf);
 
         // Low-speed batches with the sampled path kept: the lateral state is
@@ -638,11 +672,29 @@ impl Refiner {
         if screen {
             // the first pass's terms stand for the others
             for &j in &scratch.active {
-                terms[j] = score_one(problem, targets, sampled, first, scratch, j);
+                terms[j] = score_one(
+                    problem,
+                    targets,
+                    sampled,
+                    first,
+                    scratch,
+                    j,
+                    &mut score_cache,
+                );
             }
         } else {
-            score_into(problem, targets, sampled, first, scratch, terms, *parallel);
+            score_into(
+                problem,
+                targets,
+                sampled,
+                first,
+                scratch,
+                terms,
+                *parallel,
+                &mut score_cache,
+            );
         }
+        scratch.score_cache = score_cache;
         Ok(refactored)
     }
 
@@ -815,7 +867,9 @@ impl Refiner {
     }
 }
 
-/// `J` and its terms of column `j` (candidate `first + j`) at the iterate.
+/// `J` and its terms of column `j` (candidate `first + j`) at the iterate,
+/// with the longitudinal environment of the column scored before in
+/// `cache`.
 fn score_one<E: Environment + ?Sized>(
     problem: &Problem<'_, E>,
     targets: &[TerminalTarget],
@@ -823,16 +877,18 @@ fn score_one<E: Environment + ?Sized>(
     first: usize,
     scratch: &Scratch,
     j: usize,
+    cache: &mut LongCache,
 ) -> ObjectiveTerms {
     let n1 = problem.sigma2.len();
     let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
     let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
     let (ps, pd) = sampled.get(first + j, n1).expect("stored by solve_with");
-    problem.terms(&targets[j], ps, pd, xs, xd, us, ud)
+    problem.terms_cached(&targets[j], ps, pd, xs, xd, us, ud, Some(cache))
 }
 
 /// The terms of every column into `terms` (replaced), on the current rayon
 /// pool if `parallel` (each column alone: the same result).
+#[expect(clippy::too_many_arguments, reason = "one solve's pieces")]
 fn score_into<E: Environment + ?Sized>(
     problem: &Problem<'_, E>,
     targets: &[TerminalTarget],
@@ -841,6 +897,7 @@ fn score_into<E: Environment + ?Sized>(
     scratch: &Scratch,
     terms: &mut Vec<ObjectiveTerms>,
     parallel: bool,
+    cache: &mut LongCache,
 ) {
     let count = targets.len();
     terms.clear();
@@ -849,9 +906,13 @@ fn score_into<E: Environment + ?Sized>(
         terms
             .par_iter_mut()
             .enumerate()
-            .for_each(|(j, t)| *t = score_one(problem, targets, sampled, first, scratch, j));
+            .for_each_init(LongCache::default, |cache, (j, t)| {
+                *t = score_one(problem, targets, sampled, first, scratch, j, cache);
+            });
     } else {
-        terms.extend((0..count).map(|j| score_one(problem, targets, sampled, first, scratch, j)));
+        terms.extend(
+            (0..count).map(|j| score_one(problem, targets, sampled, first, scratch, j, cache)),
+        );
     }
 }
 
@@ -882,8 +943,8 @@ fn relinearise_subset(
     [l_s, l_d]: [&Mat<f64>; 2],
     axis: &Axis,
     [x0s, x0d]: [[f64; 3]; 2],
-    rhs: impl Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut [Vec<f64>; 2]),
-    b: &mut [Vec<f64>; 2],
+    rhs: impl Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut RhsBuf),
+    b: &mut RhsBuf,
 ) {
     let (k, n) = (scratch.active.len(), scratch.us.nrows());
     for m in [&mut scratch.us_k, &mut scratch.ud_k] {
