@@ -292,5 +292,8 @@ fn there_is_one_quantile_definition() {
             }
         }
     }
-    assert!(offenders.is_empty(), "quantiles of their own: {offenders:?}");
+    assert!(
+        offenders.is_empty(),
+        "quantiles of their own: {offenders:?}"
+    );
 }

@@ -302,12 +302,14 @@ impl Checker {
     ) -> bool {
         let l = &self.limits;
         let peer = self.config.peer_compat;
-        let all = |f: &dyn Fn(usize) -> bool| !range.clone().all(f);
+        // `fails` is generic, not a `&dyn Fn`: each check's test is inlined
+        // into its loop instead of an indirect call per sample
+        let samples = || range.clone();
         match reason {
-            Reason::Velocity => {
-                all(&|i| le(-b.v[i], 0.0) && le(b.v[i], l.v_max) && b.s_d[i] >= S_D_MIN)
-            }
-            Reason::Acceleration => all(&|i| {
+            Reason::Velocity => fails(samples(), |i| {
+                le(-b.v[i], 0.0) && le(b.v[i], l.v_max) && b.s_d[i] >= S_D_MIN
+            }),
+            Reason::Acceleration => fails(samples(), |i| {
                 let up = l.accel_limit(b.v[i]);
                 let down = if peer {
                     l.a_max
@@ -316,14 +318,14 @@ impl Checker {
                 };
                 le(b.a[i], up) && le(-b.a[i], down)
             }),
-            Reason::Jerk => all(&|i| {
+            Reason::Jerk => fails(samples(), |i| {
                 l.j_long_max.is_none_or(|j| le(b.s_ddd[i].abs(), j))
                     && l.j_lat_max.is_none_or(|j| le(b.d_ddd[i].abs(), j))
             }),
-            Reason::Curvature => {
-                all(&|i| b.v[i] < self.pivot_below || le(b.kappa[i].abs(), l.kappa_max))
-            }
-            Reason::YawRate if peer => all(&|i| {
+            Reason::Curvature => fails(samples(), |i| {
+                b.v[i] < self.pivot_below || le(b.kappa[i].abs(), l.kappa_max)
+            }),
+            Reason::YawRate if peer => fails(samples(), |i| {
                 let rate = if i > range.start {
                     amble_path::wrap_angle(b.theta[i] - b.theta[i - 1]) / b.dt
                 } else {
@@ -332,8 +334,10 @@ impl Checker {
                 let rate = (rate * 1e5).round() / 1e5;
                 le(rate.abs(), l.kappa_max * b.v[i])
             }),
-            Reason::YawRate => all(&|i| le((b.kappa[i] * b.v[i]).abs(), l.yaw_rate_limit(b.v[i]))),
-            Reason::CurvatureRate if peer => all(&|i| {
+            Reason::YawRate => fails(samples(), |i| {
+                le((b.kappa[i] * b.v[i]).abs(), l.yaw_rate_limit(b.v[i]))
+            }),
+            Reason::CurvatureRate if peer => fails(samples(), |i| {
                 let rate = if i > range.start {
                     (b.kappa[i] - b.kappa[i - 1]) / b.dt
                 } else {
@@ -341,12 +345,12 @@ impl Checker {
                 };
                 le(rate.abs(), l.kappa_dot_max)
             }),
-            Reason::CurvatureRate => {
-                all(&|i| b.v[i] < self.pivot_below || le(b.kappa_dot[i].abs(), l.kappa_dot_max))
-            }
-            Reason::LateralAcceleration => l
-                .a_lat_max
-                .is_some_and(|a_lat| all(&|i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))),
+            Reason::CurvatureRate => fails(samples(), |i| {
+                b.v[i] < self.pivot_below || le(b.kappa_dot[i].abs(), l.kappa_dot_max)
+            }),
+            Reason::LateralAcceleration => l.a_lat_max.is_some_and(|a_lat| {
+                fails(samples(), |i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))
+            }),
             Reason::Collision => self.leaves_corridor(b, world, c) || self.hits_obstacle(b, c),
         }
     }
@@ -437,6 +441,11 @@ impl Checker {
             self.collision.collides(&self.footprint, pose, j)
         })
     }
+}
+
+/// Whether some sample of `range` fails the test `ok`.
+fn fails(range: std::ops::Range<usize>, ok: impl Fn(usize) -> bool) -> bool {
+    !range.into_iter().all(ok)
 }
 
 /// A heading step wrapped to `[−π, π]`, for steps within `(−3π, 3π)` (one

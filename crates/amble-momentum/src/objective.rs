@@ -169,13 +169,21 @@ impl LongCache {
     /// `(s_k, ṡ_k)`, `k = 1..=n`, bit for bit); if not, `xs`'s become the
     /// key and the caller fills every `vals[k]`.
     fn matches(&mut self, xs: &[f64], n: usize) -> bool {
-        let bits = (1..=n).flat_map(|k| [xs[3 * k].to_bits(), xs[3 * k + 1].to_bits()]);
-        if self.valid && self.key.len() == 2 * n && self.key.iter().copied().eq(bits.clone()) {
+        let same = self.valid
+            && self.key.len() == 2 * n
+            && self
+                .key
+                .chunks_exact(2)
+                .zip(xs[3..].chunks_exact(3))
+                .all(|(key, x)| key[0] == x[0].to_bits() && key[1] == x[1].to_bits());
+        if same {
             return true;
         }
         self.key.clear();
-        self.key.extend(bits);
-        self.vals.clear();
+        for x in xs[3..3 * (n + 1)].chunks_exact(3) {
+            self.key
+                .extend_from_slice(&[x[0].to_bits(), x[1].to_bits()]);
+        }
         self.vals.resize(n + 1, [0.0; 3]);
         self.valid = true;
         false

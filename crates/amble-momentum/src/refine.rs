@@ -505,34 +505,24 @@ impl Refiner {
         let sampled_ref = &*sampled;
         // Right-hand side −Gᵀ(Q F ξ_0 + q) of candidate column j, with one
         // column's linear terms in (b_s, b_d).
-        let rhs =
-            |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
-                let [b_s, b_d] = &mut buf.b;
-                let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
-                problem.linear_cached(
-                    &targets[j],
-                    ps,
-                    pd,
-                    xs,
-                    xd,
-                    b_s,
-                    b_d,
-                    Some(&mut buf.cache),
-                );
-                for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
-                    *b += q * f;
-                }
-                for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(fd)) {
-                    *b += q * f;
-                }
-                adjoint(&axis, b_s, us);
-                adjoint(&axis, b_d, ud);
-                let c0 = problem.first_jerk_rhs();
-                if let (Some(a), Some(b)) = (us.first_mut(), ud.first_mut()) {
-                    *a += c0[0];
-                    *b += c0[1];
-                }
-            };
+        let rhs = |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
+            let [b_s, b_d] = &mut buf.b;
+            let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
+            problem.linear_cached(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(&mut buf.cache));
+            for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
+                *b += q * f;
+            }
+            for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(fd)) {
+                *b += q * f;
+            }
+            adjoint(&axis, b_s, us);
+            adjoint(&axis, b_d, ud);
+            let c0 = problem.first_jerk_rhs();
+            if let (Some(a), Some(b)) = (us.first_mut(), ud.first_mut()) {
+                *a += c0[0];
+                *b += c0[1];
+            }
+        };
         let mut b = RhsBuf {
             b: [
                 std::mem::take(&mut scratch.b_s),
