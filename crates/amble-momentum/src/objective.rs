@@ -538,6 +538,105 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// An environment whose pace and corridor centre vary with `s`, and an
+    /// interaction that depends on `d` (so a cache keyed on the wrong
+    /// quantity would show).
+    struct Varying;
+
+    impl Environment for Varying {
+        fn v_des(&self, s: f64) -> f64 {
+            1.0 + 0.3 * (0.7 * s).sin()
+        }
+        fn d_centre(&self, s: f64) -> f64 {
+            0.2 * (0.4 * s).cos()
+        }
+        fn d_bounds(&self, _s: f64) -> (f64, f64) {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        }
+        fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
+            [0.01 * p[1] * v[0], 0.02 * (p[1] - 0.1 * k as f64).tanh()]
+        }
+        fn sigma2(&self, _k: usize) -> f64 {
+            0.01
+        }
+    }
+
+    /// Stacked states of one axis from a quadratic in time.
+    fn stacked(n: usize, a: f64, b: f64, c: f64) -> Vec<f64> {
+        (0..=n)
+            .flat_map(|k| {
+                let t = 0.1 * k as f64;
+                [a + b * t + c * t * t, b + 2.0 * c * t, 2.0 * c]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn cached_longitudinal_environment_is_bit_identical_and_keyed_on_s() {
+        let n = 20;
+        let shared = SharedInputs::new(
+            amble_path::FrenetState::default(),
+            vec![[1.0, 0.0]; n + 1],
+            80.0,
+        )
+        .unwrap();
+        let sigma2 = vec![0.01; n + 1];
+        let p = Problem {
+            w: Weights::new(&MomentumConfig::default(), 80.0),
+            dt: 0.1,
+            shared: &shared,
+            sigma2: &sigma2,
+            env: &Varying,
+        };
+        let t = TerminalTarget {
+            s1: 2.0,
+            d1: 0.3,
+            eta1: [1.0, 0.0, 0.0, 0.0],
+            eta_ref: [1.1, 0.0, 0.0, 0.0],
+        };
+        let us = vec![0.1; n];
+        // two lateral rows on one longitudinal row, then another
+        // longitudinal row (the key must change), then the first again
+        let columns = [
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, 0.0, 0.0, 0.3)),
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, 0.5, 0.1, -0.2)),
+            (stacked(n, 0.0, 1.2, -0.1), stacked(n, 0.5, 0.1, -0.2)),
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, -0.4, 0.0, 0.1)),
+        ];
+        let ps: Vec<f64> = (0..=n).map(|k| 0.1 * k as f64).collect();
+        let pd = vec![0.05; n + 1];
+        let (mut lin, mut score) = (LongCache::default(), LongCache::default());
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (xs, xd) in &columns {
+            let rows = 3 * (n + 1);
+            let (mut a_s, mut a_d, mut b_s, mut b_d) = (
+                vec![0.0; rows],
+                vec![0.0; rows],
+                vec![0.0; rows],
+                vec![0.0; rows],
+            );
+            p.linear(&t, &ps, &pd, xs, xd, &mut a_s, &mut a_d);
+            p.linear_cached(&t, &ps, &pd, xs, xd, &mut b_s, &mut b_d, Some(&mut lin));
+            assert_eq!(bits(&a_s), bits(&b_s));
+            assert_eq!(bits(&a_d), bits(&b_d));
+            let plain = p.terms(&t, &ps, &pd, xs, xd, &us, &us);
+            let cached = p.terms_cached(&t, &ps, &pd, xs, xd, &us, &us, Some(&mut score));
+            assert_eq!(plain, cached);
+            assert!(plain.assist_pace > 0.0 && plain.assist_corridor > 0.0);
+        }
+        // the key: a hit only for the same (s_k, ṡ_k), whatever the lateral row
+        let (xs, _) = &columns[0];
+        assert!(lin.matches(xs, n), "the last column had the first's s(t)");
+        assert!(!lin.matches(&columns[2].0, n));
+        let mut moved = xs.clone();
+        moved[3 * n + 1] += 1e-12;
+        assert!(!lin.matches(&moved, n));
+        assert!(!lin.matches(xs, n), "one bit of one ṡ_k differs");
+        assert!(lin.matches(xs, n));
+        lin.invalidate();
+        assert!(!lin.matches(xs, n), "invalidated");
+    }
+
     #[test]
     fn log_cosh_is_stable_and_exact() {
         for x in [-40.0_f64, -3.0, -0.1, 0.0, 0.2, 5.0, 800.0] {
