@@ -147,7 +147,7 @@ fn potential_grad(k: f64, f: f64, e: f64) -> f64 {
 /// depends on `(s_k, ṡ_k)` alone (`v_des(s_k)`, `d_c(s_k)`, the pace cue),
 /// kept for the next column. The candidates of one longitudinal target (the
 /// lattice's lateral values, in a row) share their sampled `s(t)`, so
-/// [`Problem::linear_cached`] and [`Problem::terms_cached`] evaluate it
+/// [`Problem::linear`] and [`Problem::terms`] evaluate it
 /// once per target instead of once per candidate, with the same result bit
 /// for bit: the key is the exact bits of `(s_k, ṡ_k)`. Valid for one
 /// [`Problem`] (one environment): [`invalidate`](Self::invalidate) it
@@ -273,28 +273,14 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
     /// The linear term `q` of the quadratic model at the iterate `(xs, xd)`:
     /// pace and corridor potentials with their `tanh` saturation as a
     /// right-hand-side correction, `F_int` and `v_des`, `d_c` frozen at the
-    /// iterate; `ps`, `pd` the sampled polynomial's positions.
+    /// iterate; `ps`, `pd` the sampled polynomial's positions. With a
+    /// `cache`, the longitudinal environment (`v_des(s_k)`, `d_c(s_k)` and
+    /// the pace cue's saturation correction) is taken from it when the
+    /// column before had the same `(s_k, ṡ_k)` bit for bit (candidates of
+    /// one longitudinal target share them), and kept there otherwise: the
+    /// same values, computed once ([`LongCache`]).
     #[expect(clippy::too_many_arguments, reason = "hot loop over plain slices")]
     pub(crate) fn linear(
-        &self,
-        t: &TerminalTarget,
-        ps: &[f64],
-        pd: &[f64],
-        xs: &[f64],
-        xd: &[f64],
-        out_s: &mut [f64],
-        out_d: &mut [f64],
-    ) {
-        self.linear_cached(t, ps, pd, xs, xd, out_s, out_d, None);
-    }
-
-    /// [`linear`](Self::linear), with the longitudinal environment
-    /// (`v_des(s_k)`, `d_c(s_k)` and the pace cue's saturation correction)
-    /// taken from `cache` when the column before had the same `(s_k, ṡ_k)`
-    /// bit for bit (candidates of one longitudinal target share them), and
-    /// kept there otherwise: the same values, computed once.
-    #[expect(clippy::too_many_arguments, reason = "hot loop over plain slices")]
-    pub(crate) fn linear_cached(
         &self,
         t: &TerminalTarget,
         ps: &[f64],
@@ -356,27 +342,12 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         }
     }
 
-    /// Exact value of every term of `J` (no quadratic model).
+    /// Exact value of every term of `J` (no quadratic model). With a
+    /// `cache`, the pace cue's potential and `d_c(s_k)` are taken from it
+    /// when the column before had the same `(s_k, ṡ_k)` bit for bit, and
+    /// kept there otherwise (as in [`linear`](Self::linear)).
     #[expect(clippy::too_many_arguments, reason = "plain slices of one candidate")]
     pub(crate) fn terms(
-        &self,
-        t: &TerminalTarget,
-        ps: &[f64],
-        pd: &[f64],
-        xs: &[f64],
-        xd: &[f64],
-        us: &[f64],
-        ud: &[f64],
-    ) -> ObjectiveTerms {
-        self.terms_cached(t, ps, pd, xs, xd, us, ud, None)
-    }
-
-    /// [`terms`](Self::terms), with the pace cue's potential and `d_c(s_k)`
-    /// taken from `cache` when the column before had the same
-    /// `(s_k, ṡ_k)` bit for bit, and kept there otherwise (as
-    /// [`linear_cached`](Self::linear_cached)).
-    #[expect(clippy::too_many_arguments, reason = "plain slices of one candidate")]
-    pub(crate) fn terms_cached(
         &self,
         t: &TerminalTarget,
         ps: &[f64],
@@ -615,12 +586,12 @@ mod tests {
                 vec![0.0; rows],
                 vec![0.0; rows],
             );
-            p.linear(&t, &ps, &pd, xs, xd, &mut a_s, &mut a_d);
-            p.linear_cached(&t, &ps, &pd, xs, xd, &mut b_s, &mut b_d, Some(&mut lin));
+            p.linear(&t, &ps, &pd, xs, xd, &mut a_s, &mut a_d, None);
+            p.linear(&t, &ps, &pd, xs, xd, &mut b_s, &mut b_d, Some(&mut lin));
             assert_eq!(bits(&a_s), bits(&b_s));
             assert_eq!(bits(&a_d), bits(&b_d));
-            let plain = p.terms(&t, &ps, &pd, xs, xd, &us, &us);
-            let cached = p.terms_cached(&t, &ps, &pd, xs, xd, &us, &us, Some(&mut score));
+            let plain = p.terms(&t, &ps, &pd, xs, xd, &us, &us, None);
+            let cached = p.terms(&t, &ps, &pd, xs, xd, &us, &us, Some(&mut score));
             assert_eq!(plain, cached);
             assert!(plain.assist_pace > 0.0 && plain.assist_corridor > 0.0);
         }

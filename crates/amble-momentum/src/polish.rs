@@ -333,7 +333,7 @@ impl Refiner {
             write_row(batch, c, xs, xd, us, ud);
         }
         read_row(batch, c, [xs, xd], [us, ud]);
-        let terms = problem.terms(target, ps, pd, xs, xd, us, ud);
+        let terms = problem.terms(target, ps, pd, xs, xd, us, ud, None);
         Ok(PolishResult {
             status,
             iterations,
@@ -437,7 +437,7 @@ fn solve_qp<E: Environment + ?Sized>(
     let hess = problem.hessian();
     let (xs, xd) = iterate.stacked();
     let (mut qs, mut qd) = (vec![0.0; 3 * n1], vec![0.0; 3 * n1]);
-    problem.linear(target, ps, pd, &xs, &xd, &mut qs, &mut qd);
+    problem.linear(target, ps, pd, &xs, &xd, &mut qs, &mut qd, None);
     let mut p_diag = vec![0.0; nz];
     let mut q = vec![0.0; nz];
     for k in 0..n1 {

@@ -362,7 +362,7 @@ impl Refiner {
         let (xs, xd) = traj.stacked();
         let (ps, pd) = positions(sampled);
         let (us, ud) = jerks(traj);
-        Ok(p.terms(target, &ps, &pd, &xs, &xd, &us, &ud))
+        Ok(p.terms(target, &ps, &pd, &xs, &xd, &us, &ud, None))
     }
 
     /// Residual of the discrete Euler–Lagrange conditions (paper eq. (EL)):
@@ -508,7 +508,7 @@ impl Refiner {
         let rhs = |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
             let [b_s, b_d] = &mut buf.b;
             let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
-            problem.linear_cached(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(&mut buf.cache));
+            problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(&mut buf.cache));
             for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
                 *b += q * f;
             }
@@ -722,7 +722,7 @@ impl Refiner {
             v.clear();
             v.resize(n, 0.0);
         }
-        problem.linear(target, ps, pd, xs, xd, b_s, b_d);
+        problem.linear(target, ps, pd, xs, xd, b_s, b_d, None);
         let (x0s, x0d) = problem.shared.x0_axes();
         for (b, q, x0) in [
             (&mut *b_s, &fac.hess.qs, x0s),
@@ -873,7 +873,7 @@ fn score_one<E: Environment + ?Sized>(
     let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
     let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
     let (ps, pd) = sampled.get(first + j, n1).expect("stored by solve_with");
-    problem.terms_cached(&targets[j], ps, pd, xs, xd, us, ud, Some(cache))
+    problem.terms(&targets[j], ps, pd, xs, xd, us, ud, Some(cache))
 }
 
 /// The terms of every column into `terms` (replaced), on the current rayon
