@@ -143,6 +143,53 @@ fn potential_grad(k: f64, f: f64, e: f64) -> f64 {
     }
 }
 
+/// The longitudinal environment of one candidate column, per step: what
+/// depends on `(s_k, ṡ_k)` alone (`v_des(s_k)`, `d_c(s_k)`, the pace cue),
+/// kept for the next column. The candidates of one longitudinal target (the
+/// lattice's lateral values, in a row) share their sampled `s(t)`, so
+/// [`Problem::linear`] and [`Problem::terms`] evaluate it
+/// once per target instead of once per candidate, with the same result bit
+/// for bit: the key is the exact bits of `(s_k, ṡ_k)`. Valid for one
+/// [`Problem`] (one environment): [`invalidate`](Self::invalidate) it
+/// before another.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LongCache {
+    key: Vec<u64>,
+    vals: Vec<[f64; 3]>,
+    valid: bool,
+}
+
+impl LongCache {
+    /// Forgets the kept column (a new problem, or another environment).
+    pub(crate) fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Whether the kept values belong to the stacked states `xs` (their
+    /// `(s_k, ṡ_k)`, `k = 1..=n`, bit for bit); if not, `xs`'s become the
+    /// key and the caller fills every `vals[k]`.
+    fn matches(&mut self, xs: &[f64], n: usize) -> bool {
+        let same = self.valid
+            && self.key.len() == 2 * n
+            && self
+                .key
+                .chunks_exact(2)
+                .zip(xs[3..].chunks_exact(3))
+                .all(|(key, x)| key[0] == x[0].to_bits() && key[1] == x[1].to_bits());
+        if same {
+            return true;
+        }
+        self.key.clear();
+        for x in xs[3..3 * (n + 1)].chunks_exact(3) {
+            self.key
+                .extend_from_slice(&[x[0].to_bits(), x[1].to_bits()]);
+        }
+        self.vals.resize(n + 1, [0.0; 3]);
+        self.valid = true;
+        false
+    }
+}
+
 /// Quadratic model of `J` at an iterate, per axis `½ XᵀQX + qᵀX + ½ R‖U‖²`,
 /// plus the shared pieces of one cycle.
 pub(crate) struct Problem<'a, E: Environment + ?Sized> {
@@ -226,7 +273,12 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
     /// The linear term `q` of the quadratic model at the iterate `(xs, xd)`:
     /// pace and corridor potentials with their `tanh` saturation as a
     /// right-hand-side correction, `F_int` and `v_des`, `d_c` frozen at the
-    /// iterate; `ps`, `pd` the sampled polynomial's positions.
+    /// iterate; `ps`, `pd` the sampled polynomial's positions. With a
+    /// `cache`, the longitudinal environment (`v_des(s_k)`, `d_c(s_k)` and
+    /// the pace cue's saturation correction) is taken from it when the
+    /// column before had the same `(s_k, ṡ_k)` bit for bit (candidates of
+    /// one longitudinal target share them), and kept there otherwise: the
+    /// same values, computed once ([`LongCache`]).
     #[expect(clippy::too_many_arguments, reason = "hot loop over plain slices")]
     pub(crate) fn linear(
         &self,
@@ -237,25 +289,40 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         xd: &[f64],
         out_s: &mut [f64],
         out_d: &mut [f64],
+        mut cache: Option<&mut LongCache>,
     ) {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
         let v_bar = self.shared.v_bar();
         out_s[..3].fill(0.0);
         out_d[..3].fill(0.0);
+        let hit = cache.as_deref_mut().is_some_and(|c| c.matches(xs, n));
+        let (kv, kd) = (
+            if active(w.k_v, w.f_s) { w.k_v } else { 0.0 },
+            if active(w.k_d, w.f_d) { w.k_d } else { 0.0 },
+        );
         for k in 1..=n {
             let i = 3 * k;
             let (s, s_d, d, d_d) = (xs[i], xs[i + 1], xd[i], xd[i + 1]);
-            let v_des = self.env.v_des(s);
-            let d_c = self.env.d_centre(s);
-            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             // Quadratic part ½k(x − x*)² in the Hessian; the rest of the
             // saturated gradient, f tanh(k e/f) − k e, frozen at the iterate.
-            let (es, ed) = (s_d - v_des, d - d_c);
-            let (kv, kd) = (
-                if active(w.k_v, w.f_s) { w.k_v } else { 0.0 },
-                if active(w.k_d, w.f_d) { w.k_d } else { 0.0 },
-            );
-            let corr_s = potential_grad(w.k_v, w.f_s, es) - kv * es;
+            let [v_des, d_c, corr_s] = match cache.as_deref_mut() {
+                Some(c) if hit => c.vals[k],
+                slot => {
+                    let v_des = self.env.v_des(s);
+                    let es = s_d - v_des;
+                    let v = [
+                        v_des,
+                        self.env.d_centre(s),
+                        potential_grad(w.k_v, w.f_s, es) - kv * es,
+                    ];
+                    if let Some(c) = slot {
+                        c.vals[k] = v;
+                    }
+                    v
+                }
+            };
+            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
+            let ed = d - d_c;
             let corr_d = potential_grad(w.k_d, w.f_d, ed) - kd * ed;
             out_s[i] = -dt * 2.0 * w.tr * ps[k];
             out_s[i + 1] = dt * (-w.kin * v_bar[k][0] - kv * v_des + corr_s - w.int * f[0]);
@@ -275,7 +342,10 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         }
     }
 
-    /// Exact value of every term of `J` (no quadratic model).
+    /// Exact value of every term of `J` (no quadratic model). With a
+    /// `cache`, the pace cue's potential and `d_c(s_k)` are taken from it
+    /// when the column before had the same `(s_k, ṡ_k)` bit for bit, and
+    /// kept there otherwise (as in [`linear`](Self::linear)).
     #[expect(clippy::too_many_arguments, reason = "plain slices of one candidate")]
     pub(crate) fn terms(
         &self,
@@ -286,19 +356,35 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
         xd: &[f64],
         us: &[f64],
         ud: &[f64],
+        mut cache: Option<&mut LongCache>,
     ) -> ObjectiveTerms {
         let (w, dt, n) = (&self.w, self.dt, self.steps());
         let v_bar = self.shared.v_bar();
         let mut o = ObjectiveTerms::default();
+        let hit = cache.as_deref_mut().is_some_and(|c| c.matches(xs, n));
         for k in 1..=n {
             let i = 3 * k;
             let (s, s_d, s_dd, d, d_d, d_dd) =
                 (xs[i], xs[i + 1], xs[i + 2], xd[i], xd[i + 1], xd[i + 2]);
+            let [pace, d_c, _] = match cache.as_deref_mut() {
+                Some(c) if hit => c.vals[k],
+                slot => {
+                    let v = [
+                        potential(w.k_v, w.f_s, s_d - self.env.v_des(s)),
+                        self.env.d_centre(s),
+                        0.0,
+                    ];
+                    if let Some(c) = slot {
+                        c.vals[k] = v;
+                    }
+                    v
+                }
+            };
             let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             let (dvs, dvd) = (s_d - v_bar[k][0], d_d - v_bar[k][1]);
             o.kinetic += dt * 0.5 * w.kin * (dvs * dvs + dvd * dvd);
-            o.assist_pace += dt * potential(w.k_v, w.f_s, s_d - self.env.v_des(s));
-            o.assist_corridor += dt * potential(w.k_d, w.f_d, d - self.env.d_centre(s));
+            o.assist_pace += dt * pace;
+            o.assist_corridor += dt * potential(w.k_d, w.f_d, d - d_c);
             o.interaction -= dt * w.int * (f[0] * s_d + f[1] * d_d);
             o.momentum_change += dt * w.lam_s * (s_dd * s_dd + d_dd * d_dd);
             o.robustness += dt * w.lam_u * self.sigma2[k] * (1.0 + w.c_u * s_d * s_d);
@@ -422,6 +508,105 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// An environment whose pace and corridor centre vary with `s`, and an
+    /// interaction that depends on `d` (so a cache keyed on the wrong
+    /// quantity would show).
+    struct Varying;
+
+    impl Environment for Varying {
+        fn v_des(&self, s: f64) -> f64 {
+            1.0 + 0.3 * (0.7 * s).sin()
+        }
+        fn d_centre(&self, s: f64) -> f64 {
+            0.2 * (0.4 * s).cos()
+        }
+        fn d_bounds(&self, _s: f64) -> (f64, f64) {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        }
+        fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
+            [0.01 * p[1] * v[0], 0.02 * (p[1] - 0.1 * k as f64).tanh()]
+        }
+        fn sigma2(&self, _k: usize) -> f64 {
+            0.01
+        }
+    }
+
+    /// Stacked states of one axis from a quadratic in time.
+    fn stacked(n: usize, a: f64, b: f64, c: f64) -> Vec<f64> {
+        (0..=n)
+            .flat_map(|k| {
+                let t = 0.1 * k as f64;
+                [a + b * t + c * t * t, b + 2.0 * c * t, 2.0 * c]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn cached_longitudinal_environment_is_bit_identical_and_keyed_on_s() {
+        let n = 20;
+        let shared = SharedInputs::new(
+            amble_path::FrenetState::default(),
+            vec![[1.0, 0.0]; n + 1],
+            80.0,
+        )
+        .unwrap();
+        let sigma2 = vec![0.01; n + 1];
+        let p = Problem {
+            w: Weights::new(&MomentumConfig::default(), 80.0),
+            dt: 0.1,
+            shared: &shared,
+            sigma2: &sigma2,
+            env: &Varying,
+        };
+        let t = TerminalTarget {
+            s1: 2.0,
+            d1: 0.3,
+            eta1: [1.0, 0.0, 0.0, 0.0],
+            eta_ref: [1.1, 0.0, 0.0, 0.0],
+        };
+        let us = vec![0.1; n];
+        // two lateral rows on one longitudinal row, then another
+        // longitudinal row (the key must change), then the first again
+        let columns = [
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, 0.0, 0.0, 0.3)),
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, 0.5, 0.1, -0.2)),
+            (stacked(n, 0.0, 1.2, -0.1), stacked(n, 0.5, 0.1, -0.2)),
+            (stacked(n, 0.0, 1.0, 0.1), stacked(n, -0.4, 0.0, 0.1)),
+        ];
+        let ps: Vec<f64> = (0..=n).map(|k| 0.1 * k as f64).collect();
+        let pd = vec![0.05; n + 1];
+        let (mut lin, mut score) = (LongCache::default(), LongCache::default());
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (xs, xd) in &columns {
+            let rows = 3 * (n + 1);
+            let (mut a_s, mut a_d, mut b_s, mut b_d) = (
+                vec![0.0; rows],
+                vec![0.0; rows],
+                vec![0.0; rows],
+                vec![0.0; rows],
+            );
+            p.linear(&t, &ps, &pd, xs, xd, &mut a_s, &mut a_d, None);
+            p.linear(&t, &ps, &pd, xs, xd, &mut b_s, &mut b_d, Some(&mut lin));
+            assert_eq!(bits(&a_s), bits(&b_s));
+            assert_eq!(bits(&a_d), bits(&b_d));
+            let plain = p.terms(&t, &ps, &pd, xs, xd, &us, &us, None);
+            let cached = p.terms(&t, &ps, &pd, xs, xd, &us, &us, Some(&mut score));
+            assert_eq!(plain, cached);
+            assert!(plain.assist_pace > 0.0 && plain.assist_corridor > 0.0);
+        }
+        // the key: a hit only for the same (s_k, ṡ_k), whatever the lateral row
+        let (xs, _) = &columns[0];
+        assert!(lin.matches(xs, n), "the last column had the first's s(t)");
+        assert!(!lin.matches(&columns[2].0, n));
+        let mut moved = xs.clone();
+        moved[3 * n + 1] += 1e-12;
+        assert!(!lin.matches(&moved, n));
+        assert!(!lin.matches(xs, n), "one bit of one ṡ_k differs");
+        assert!(lin.matches(xs, n));
+        lin.invalidate();
+        assert!(!lin.matches(xs, n), "invalidated");
+    }
 
     #[test]
     fn log_cosh_is_stable_and_exact() {
