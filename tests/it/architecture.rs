@@ -126,12 +126,52 @@ fn dependency_edges_match_architecture_md() {
         "amble depends on amble-eval"
     );
     assert!(ws.amble_deps("amble-eval").contains("amble"), "amble-eval");
+    // amble-capi and the Python bindings: public items of the facade and
+    // the evaluation crate only (the bindings are outside the workspace;
+    // their manifest is read below)
+    assert_eq!(
+        ws.amble_deps("amble-capi"),
+        set(&["amble", "amble-eval"]),
+        "amble-capi"
+    );
+    let bindings = std::fs::read_to_string(root().join("bindings/python/Cargo.toml"))
+        .expect("read bindings/python/Cargo.toml");
+    let bindings: toml::Table = bindings.parse().expect("bindings/python/Cargo.toml");
+    let amble_deps: BTreeSet<&str> = bindings["dependencies"]
+        .as_table()
+        .expect("[dependencies]")
+        .keys()
+        .map(String::as_str)
+        .filter(|d| *d == "amble" || d.starts_with("amble-"))
+        .collect();
+    assert_eq!(amble_deps, set(&["amble", "amble-eval"]), "bindings/python");
     // xtask: on the facade and the evaluation crate
     let xtask = ws.amble_deps("xtask");
     assert!(
         xtask.contains("amble") && xtask.contains("amble-eval"),
         "xtask depends on {xtask:?}"
     );
+}
+
+/// "the only crate of the workspace with `unsafe` code": every other
+/// package takes the workspace's lints, which forbid it.
+#[test]
+fn only_the_c_abi_opts_out_of_the_workspace_lints() {
+    let ws = workspace();
+    for (name, p) in &ws.packages {
+        let manifest = std::fs::read_to_string(p.dir.join("Cargo.toml")).expect("manifest");
+        let manifest: toml::Table = manifest.parse().expect("manifest TOML");
+        let inherits = manifest
+            .get("lints")
+            .and_then(|l| l.get("workspace"))
+            .and_then(toml::Value::as_bool)
+            == Some(true);
+        assert_eq!(
+            inherits,
+            name != "amble-capi",
+            "`{name}`: [lints] workspace = true"
+        );
+    }
 }
 
 #[test]
@@ -292,5 +332,8 @@ fn there_is_one_quantile_definition() {
             }
         }
     }
-    assert!(offenders.is_empty(), "quantiles of their own: {offenders:?}");
+    assert!(
+        offenders.is_empty(),
+        "quantiles of their own: {offenders:?}"
+    );
 }

@@ -1,6 +1,7 @@
-//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | config | crowd | ci`.
+//! Amble's task runner: `cargo xtask demo | inspect | simulate | experiments | report | bench | config | crowd | capi-header | ci`.
 
 mod bench;
+mod capi;
 mod crowd;
 mod experiments;
 mod inspect;
@@ -9,8 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use amble::device::DeviceModel;
-use amble::scenario::{Format, Scenario};
-use amble::{Method, Planner, PlannerConfig};
+use amble::scenario::Scenario;
+use amble::{Method, PlannerConfig};
+use amble_eval::DeviceSource;
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 
@@ -88,6 +90,12 @@ enum Command {
     },
     /// Write a crowd walkway (8 m x 60 m plaza, N pedestrians) from a seed.
     Crowd(crowd::Args),
+    /// Generate the C header of amble-capi (crates/amble-capi/include/amble.h) with cbindgen.
+    CapiHeader {
+        /// Only check that the committed header is the generated one.
+        #[arg(long)]
+        check: bool,
+    },
     /// Run what CI runs (.ci/run).
     Ci,
 }
@@ -123,6 +131,7 @@ fn main() -> ExitCode {
             out,
         } => print_config(config.as_deref(), out.as_deref()),
         Command::Crowd(args) => crowd::run(&args),
+        Command::CapiHeader { check } => capi::run(&root(), check),
         Command::Ci => ci(),
     };
     match result {
@@ -141,21 +150,14 @@ fn root() -> PathBuf {
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
-fn default_device(scenario: &Scenario) -> DeviceModel {
-    match scenario.format {
-        Format::Walkway => amble::device::bundled_walker(),
-        _ => amble::device::bundled_vehicle(),
-    }
-}
-
 /// `--device FILE`: a TOML profile, or a URDF loaded with the walker's
-/// default limits (said on stderr).
+/// default limits (said on stderr); none: the scenario's bundled device.
 fn load_device(path: Option<&Path>, scenario: &Scenario) -> Result<DeviceModel> {
-    let Some(p) = path else {
-        return Ok(default_device(scenario));
-    };
-    let (model, urdf) = DeviceModel::from_file(p, amble::device::DeviceKind::Walker)?;
-    if urdf {
+    let source = path.map_or(DeviceSource::Default, |p| {
+        DeviceSource::File(p.to_path_buf())
+    });
+    let (model, urdf) = source.load(Some(scenario))?;
+    if let (Some(p), true) = (path, urdf) {
         eprintln!(
             "note: {} is a URDF: mass and footprint from it, limits and pace the walker's defaults ({}); give a TOML profile naming it to set them",
             p.display(),
@@ -185,15 +187,14 @@ fn run_one(
     replan: usize,
     out: &Path,
 ) -> Result<amble_eval::RunResult> {
-    let mut planner = Planner::new(config, device)?;
     let sim = amble_eval::SimConfig {
         replan_every: replan,
         ..amble_eval::SimConfig::default()
     };
-    let label = format!("{} {}", scenario.name, planner.config().method.name());
+    let label = format!("{} {}", scenario.name, config.method.name());
     let bar = progress_bar(0, &label);
     let started = std::time::Instant::now();
-    let result = amble_eval::run(scenario, &mut planner, &sim, false, |step, total| {
+    let result = amble_eval::simulate(scenario, device, config, &sim, |step, total| {
         if started.elapsed().as_secs_f64() > 1.0 {
             bar.set_length(total as u64);
             bar.set_position(step as u64);
@@ -214,18 +215,13 @@ fn simulate(
 ) -> Result<()> {
     let scenario = amble::scenario::load(scenario_path)?;
     let device = load_device(device, &scenario)?;
-    let mut cfg = match config {
-        Some(p) => PlannerConfig::from_file(p)?,
-        None => PlannerConfig::default(),
-    };
-    cfg.method = method;
-    if let Some(threads) = threads {
-        cfg.threads = threads;
+    let cfg = amble_eval::ConfigSource {
+        file: config.map(Path::to_path_buf),
+        method,
+        threads,
+        time_budget: time_budget_ms.map(|ms| ms * 1e-3),
     }
-    if let Some(ms) = time_budget_ms {
-        cfg.time_budget = Some(ms * 1e-3);
-        cfg.validate("--time-budget")?;
-    }
+    .load()?;
     let out = out.unwrap_or_else(|| {
         root()
             .join("target/simulate")

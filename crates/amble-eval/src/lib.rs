@@ -7,11 +7,14 @@
 //! `cycles.jsonl`.
 
 pub mod metrics;
+mod setup;
 mod sim;
 mod write;
 
 pub use metrics::Metrics;
+pub use setup::{ConfigSource, DeviceSource, default_device, simulate};
 pub use sim::{AT_REST_SPEED, CycleRecord, ExecutedStep, RunResult, SimConfig, StopReason, run};
+pub use write::{TRAJECTORY_COLUMN_COUNT, TRAJECTORY_COLUMNS};
 
 /// What can go wrong running a scenario.
 #[derive(Debug, thiserror::Error)]
@@ -41,6 +44,15 @@ pub enum Error {
         /// Why.
         reason: &'static str,
     },
+    /// The device file does not load.
+    #[error(transparent)]
+    Device(#[from] amble::device::Error),
+    /// The planner configuration file does not load or holds a bad value.
+    #[error(transparent)]
+    Config(#[from] amble::ConfigError),
+    /// The planner refuses its configuration with this device.
+    #[error(transparent)]
+    Planner(#[from] amble::PlannerError),
     /// Writing the result files failed.
     #[error("writing {path}: {source}")]
     Io {

@@ -477,7 +477,7 @@ fn load_jobs(files: &[(usize, PathBuf)]) -> (Vec<Job>, Vec<FileEntry>, Vec<Failu
             Ok(Ok(scenario)) => {
                 entry.scenario = Some(scenario.name.clone());
                 entry.format = Some(format_name(scenario.format).to_string());
-                entry.device = Some(crate::default_device(&scenario).name.clone());
+                entry.device = Some(amble_eval::default_device(&scenario).name.clone());
                 entry.goal_kind = Some(scenario.task.goal.kind.name().to_string());
                 jobs.push(Job {
                     index: *index,
@@ -652,7 +652,7 @@ fn run_pair(
     dir: &Path,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<(usize, Vec<ClusterSnapshot>)> {
-    let device = crate::default_device(scenario);
+    let device = amble_eval::default_device(scenario);
     let mut planner = Planner::new(PlannerConfig::for_method(method), device)?;
     let sim = amble_eval::SimConfig {
         replan_every: settings.replan,

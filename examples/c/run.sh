@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Builds the C example against amble-capi's static library with the
+# system C compiler and runs it (.ci/run calls this). The profile of the
+# static library: $AMBLE_CAPI_PROFILE (default dev, as `cargo build`).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+profile="${AMBLE_CAPI_PROFILE:-dev}"
+cargo build --locked -p amble-capi --profile "$profile"
+dir="$profile"; [ "$profile" = dev ] && dir=debug
+target="${CARGO_TARGET_DIR:-target}"
+out="$target/c-example"
+mkdir -p "$out"
+cc -std=c99 -Wall -Wextra -Werror -pedantic -I crates/amble-capi/include \
+   examples/c/walker.c "$target/$dir/libamble_capi.a" -lpthread -ldl -lm -o "$out/walker"
+"$out/walker"
