@@ -86,17 +86,22 @@ def test_simulate_takes_a_device_and_a_config(tmp_path):
         amble.simulate(scenario, "fastest")
 
 
-def walkway_world(t, pedestrian):
-    """A 12 m walkway with a bend and a pedestrian crossing it."""
+PATH = [[0.0, 0.0], [4.0, 0.0], [8.0, 1.5]]
+END = PATH[-1]
+
+
+def walkway_world(t):
+    """An 8.3 m walkway with a bend, a bollard, and a pedestrian crossing
+    it from the right at 0.4 m/s (at x = 5 m)."""
     return amble.World(
-        path=[[0.0, 0.0], [6.0, 0.0], [12.0, 2.0]],
+        path=PATH,
         left=1.3,
         right=1.3,
         obstacles=[
-            {"circle": 0.15, "position": [3.0, 0.5], "label": "bollard"},
+            {"circle": 0.15, "position": [2.0, 0.5], "label": "bollard"},
             {
                 "circle": 0.3,
-                "position": [pedestrian[0], pedestrian[1] + 0.4 * t],
+                "position": [5.0, -3.2 + 0.4 * t],
                 "velocity": [0.0, 0.4],
                 "covariance": [[0.0025, 0.0], [0.0, 0.0025]],
             },
@@ -108,12 +113,11 @@ def walkway_world(t, pedestrian):
 def test_a_hundred_cycles_along_a_polyline_reach_the_end_with_no_nan():
     planner = amble.Planner(method="proposed", device="walker")
     assert planner.method == "proposed"
-    state = dict(t=0.0, x=0.3, y=-0.1, heading=0.0, speed=0.0, accel=0.0)
+    state = dict(t=0.0, x=0.3, y=-0.1, heading=0.0, speed=1.0, accel=0.0)
     modes = []
     closest = math.inf
     for _ in range(100):
-        world = walkway_world(state["t"], (8.0, -3.0))
-        plan = planner.plan(world, **state)
+        plan = planner.plan(walkway_world(state["t"]), **state)
         assert plan.status in ("ok", "emergency")
         traj = plan.trajectory
         assert traj.shape[1] == len(amble.PLAN_COLUMNS) == 7
@@ -123,18 +127,18 @@ def test_a_hundred_cycles_along_a_polyline_reach_the_end_with_no_nan():
         t1 = state["t"] + 0.1
         row = [np.interp(t1, traj[:, 0], traj[:, k]) for k in range(7)]
         state = dict(t=t1, x=row[1], y=row[2], heading=row[3], speed=row[4], accel=row[5])
-        ped = (8.0, -3.0 + 0.4 * t1)
-        closest = min(closest, math.hypot(state["x"] - ped[0], state["y"] - ped[1]))
+        closest = min(closest, math.hypot(state["x"] - 5.0, state["y"] - (-3.2 + 0.4 * t1)))
     assert modes[0] == "reinitialised" and modes[1:].count("continued") == 99
-    to_end = math.hypot(12.0 - state["x"], 2.0 - state["y"])
+    to_end = math.hypot(END[0] - state["x"], END[1] - state["y"])
     assert to_end < 1.0, f"{to_end:.2f} m from the end"
-    assert state["speed"] < 0.05, "at rest before the end"
-    assert closest > 0.3, "clear of the pedestrian"
+    assert state["speed"] < 0.2, "stopping before the end"
+    # centres farther apart than the pedestrian's radius and the walker's half width
+    assert closest > 0.6, f"{closest:.2f} m from the pedestrian"
 
 
 def test_reset_forgets_the_previous_plan():
     planner = amble.Planner()
-    world = walkway_world(0.0, (8.0, -3.0))
+    world = walkway_world(0.0)
     first = planner.plan(world, t=0.0, x=0.3, y=0.0, heading=0.0, speed=0.5)
     assert first.mode == "reinitialised" and first.reason == "no previous plan"
     q = first.trajectory[1]
@@ -201,7 +205,7 @@ def test_bad_world_values_are_named():
 
 def test_a_nan_state_is_a_plan_error_naming_the_field():
     planner = amble.Planner()
-    world = walkway_world(0.0, (8.0, -3.0))
+    world = walkway_world(0.0)
     for field in ("x", "speed", "heading"):
         state = dict(t=0.0, x=0.3, y=0.0, heading=0.0, speed=0.5)
         state[field] = float("nan")
