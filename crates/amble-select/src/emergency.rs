@@ -76,7 +76,7 @@ impl EmergencyStop {
     /// in m/s² or m/s³, backward speed in m/s, or distance past the end in
     /// m, [`PAST_END_WEIGHT`]). Where that stop collides (against the world
     /// the checker was prepared for) and full braking does not, full
-    /// braking is taken ([`hard_brake`](Self::hard_brake)).
+    /// braking is taken (`hard_brake`).
     pub fn plan(
         &mut self,
         input: &StopInput<'_>,
