@@ -118,8 +118,8 @@ int main(void) {
     amble_planner_free(planner);
 
     double to_end = hypot(end_x - state.x, end_y - state.y);
-    printf("at rest at t = %.1f s, %.2f m before the end; top speed %.2f m/s; %d emergency cycles\n",
-           state.t, to_end, max_v, emergencies);
+    printf("t = %.1f s: %.2f m before the end at %.2f m/s; top speed %.2f m/s; %d emergency cycles\n",
+           state.t, to_end, state.speed, max_v, emergencies);
     if (!finite) {
         fprintf(stderr, "a planned value is not finite\n");
         return 1;
