@@ -282,7 +282,7 @@ enum AmbleCode amble_planner_reset(struct AmblePlanner *planner);
  * Builds a checked world from `spec` (every value is checked: a NaN, a
  * negative width, a path of fewer than 2 points, a polygon of fewer than
  * 3 vertices are [`AmbleCode::InvalidArgument`] naming the field, as
- * `world: \`path[3].x\` is not finite (NaN)`).
+ * ``world: `path[3].x` is not finite (NaN)``).
  *
  * On success `*out` is the world, to be freed with [`amble_world_free`].
  *
