@@ -616,17 +616,11 @@ const FLOAT_MATH: [&str; 11] = [
 ];
 
 /// The facade functions allowed to call [`FLOAT_MATH`], with why.
-const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 5] = [
+const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
     // the start point's check that the device faces along the path
     ("planner", "start_point", "heading check"),
     // the session compares a measurement with the plan's sample
     ("session", "continuation", "tracking error"),
-    // the proposed method's environment adapter (issue 13 owns it this
-    // round; issue 14 names its interaction and uncertainty terms for
-    // amble-momentum)
-    ("proposed", "interaction", "eq. (int_main), to move"),
-    ("proposed", "build_environment", "F_int inputs, σ², to move"),
-    ("proposed", "uncertainty_weight", "σ² ramp, to move"),
 ];
 
 /// The facade's non-test code, lines that hold code, per module (`*`: the
@@ -634,19 +628,21 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 5] = [
 /// the facade overruns: the sizes after issue 14 moved costs, selection,
 /// the emergency stop, the task's speed rule, the path-frame extents and
 /// the row copies out (3 300 lines before, 2 617 after), rounded up by
-/// about 2 %. Raise one only for wiring or settings; `proposed` is to
-/// shrink when its environment terms move to `amble-momentum`.
+/// about 2 %; `proposed` and `config` shrank again when the interaction
+/// force, the uncertainty weight and `InteractionConfig` moved to
+/// `amble-momentum` (2 539 lines after). Raise one only for wiring or
+/// settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
-    ("config", 230),
+    ("config", 200),
     ("config_check", 240),
     ("config_doc", 420),
     ("error", 50),
     ("lib", 45),
     ("plan", 100),
     ("planner", 800),
-    ("proposed", 530),
+    ("proposed", 470),
     ("session", 290),
-    ("*", 2650),
+    ("*", 2590),
 ];
 
 /// Longest function the facade may hold, lines (issue 14: "no function

@@ -13,7 +13,10 @@
 //! [`Refiner::polish`] adds the limits of the admissible region.
 //!
 //! The world enters only through the [`Environment`] trait: this crate
-//! depends on neither the world nor the scenario crate.
+//! depends on neither the world nor the scenario crate. The other agents'
+//! terms, the interaction force `F_int` and the proximity weight of
+//! `σ²(t_k)`, are computed here from agents the caller places in the
+//! Frenet frame ([`FrenetAgent`], [`ForceLaw`]).
 //!
 //! ```
 //! use amble_momentum::{MomentumConfig, Refiner, SharedInputs, TerminalTarget, UniformEnvironment};
@@ -51,6 +54,7 @@ mod config;
 mod env;
 mod error;
 mod inputs;
+mod interaction;
 mod model;
 mod objective;
 mod polish;
@@ -60,6 +64,7 @@ pub use config::{LowSpeedLateral, MomentumConfig};
 pub use env::{Environment, UniformEnvironment};
 pub use error::{Error, Result};
 pub use inputs::{SPEED_EPS, SharedInputs, TerminalTarget, Trajectory, write_row};
+pub use interaction::{ForceLaw, FrenetAgent, InteractionConfig, RAMP_CUTOFF};
 pub use model::Axis;
 pub use objective::ObjectiveTerms;
 pub use polish::{PolishLimits, PolishResult, SolverStatus};

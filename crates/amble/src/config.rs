@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+pub use amble_momentum::InteractionConfig;
 pub use amble_select::{CostWeights, PredictionConfig};
 
 /// Which planner runs (ALGORITHM.md §0).
@@ -80,67 +81,6 @@ pub enum LateralRange {
     },
     /// The corridor at the current s, narrowed by half-width and margin.
     Corridor,
-}
-
-/// Bounded interaction force (paper eq. (int_main)):
-/// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
-/// with r the gap between the device's bounding disc and the obstacle's;
-/// its longitudinal component is scaled by
-/// [`longitudinal_share`](Self::longitudinal_share). Also holds the
-/// proximity ramp of the robustness term's uncertainty `σ²(t_k)`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct InteractionConfig {
-    /// Bound ᾱ of the specific force, m/s². Default 0.1 (was 0.5): the
-    /// force is on for every pass at the clearances the corridors allow
-    /// (a bollard passed with a 0.25 m gap gets half of ᾱ), and with 0.5
-    /// its lateral push made the walker weave: `jerk_lat` median 0.057 m/s³
-    /// on campus_walkway (the baseline's 0.053) and `jerk_jump_mean` 0.011
-    /// on junction_turn (the baseline's 0.0042), against 0.024 and 0.0037
-    /// with 0.1; it widens the clearances (0.37 m vs 0.23 m on campus).
-    pub alpha_max: f64,
-    /// Gap at which the force is half its bound, m.
-    pub r0: f64,
-    /// Width of the logistic ramp, m.
-    pub sigma_r: f64,
-    /// Closing-speed gain c, s/m.
-    pub closing_gain: f64,
-    /// Obstacles farther than this are ignored, m.
-    pub radius: f64,
-    /// Gap `r_u` between the device's expected position and a moving
-    /// agent's predicted one at which the agent's prediction uncertainty
-    /// counts half in `σ²(t_k)` of the robustness term, m: `σ²(t_k) =
-    /// (σ0 + σ̇ t_k)² · max_j σ((r_u − gap_jk)/σ_u)`. Default 1 (not tuned):
-    /// an agent counts once
-    /// its disc comes within about a metre of the device's, a little beyond
-    /// the interaction's `r0`.
-    pub uncertainty_r0: f64,
-    /// Width of that logistic ramp, m. Default 0.25 (as `sigma_r`).
-    pub uncertainty_sigma_r: f64,
-    /// Share `∈ [0, 1]` of the force's longitudinal component that acts
-    /// (1: eq. (int_main) as written; 0: the force only steers). Default 0:
-    /// the longitudinal part brakes toward every obstacle ahead and pushes
-    /// past it, though the candidates' collision check already keeps the
-    /// gap; slowing near agents is the robustness term's job. With 1 the
-    /// walker's speed swung 0.75–0.95 m/s around each bollard (ᾱ = 0.5) and
-    /// even with ᾱ = 0.1 the `jerk_long` median on campus_walkway was
-    /// 0.0042 m/s³ (0.00002 with 0; the baseline's 0.0004).
-    pub longitudinal_share: f64,
-}
-
-impl Default for InteractionConfig {
-    fn default() -> Self {
-        Self {
-            alpha_max: 0.1,
-            r0: 0.8,
-            sigma_r: 0.25,
-            closing_gain: 0.5,
-            radius: 8.0,
-            uncertainty_r0: 1.0,
-            uncertainty_sigma_r: 0.25,
-            longitudinal_share: 0.0,
-        }
-    }
 }
 
 /// Which candidates a cycle checks for feasibility.

@@ -5,51 +5,21 @@
 use amble_device::{DeviceKind, DeviceModel};
 use amble_feasibility::{Checker, FeasibilityReport};
 use amble_momentum::{
-    Environment, PolishLimits, Refiner, SharedInputs, SolverStatus, TerminalTarget,
+    Environment, ForceLaw, FrenetAgent, PolishLimits, Refiner, SharedInputs, SolverStatus,
+    TerminalTarget,
 };
 use amble_regulation::{CycleInput, LateralOrigin, PreviousPlan, Regulator};
 use amble_sampling::{CandidateBatch, CandidateSpec, FrenetStart};
 use amble_select::{beyond, write_row};
 use amble_world::{DeviceOnPath, PathBlockage, SpeedUpProfile, StopProfile, World};
 
-use crate::config::{InteractionConfig, PlannerConfig};
+use crate::config::PlannerConfig;
 use crate::error::PlannerError;
 use crate::plan::{Plan, PlanStatus, PlanningState, PolishRecord, TrajectoryPoint};
-
-/// Weight `w ∈ (0, 1)` of an agent's prediction uncertainty at one step:
-/// the logistic `σ((r_u − gap)/σ_u)` of the gap between the device's
-/// bounding disc at its expected position and the agent's at its predicted
-/// one. The robustness term uses `σ²(t_k) = (σ0 + σ̇ t_k)² · max_j w_jk`
-/// (ALGORITHM.md §3: the prediction covariance of *nearby* agents), so an
-/// agent that stays metres away does not slow the device down.
-#[must_use]
-pub(crate) fn uncertainty_weight(gap: f64, r0: f64, sigma_r: f64) -> f64 {
-    1.0 / (1.0 + ((gap - r0) / sigma_r.max(1e-6)).exp())
-}
-
-/// Argument of the interaction ramp's exponential past which the force is
-/// dropped: `σ((r0 − r)/σ_r) < e^−20 ≈ 2·10⁻⁹`, so the force changes by
-/// less than `2·10⁻⁹ ᾱ (1 + c Δv)`. Measured on campus_walkway, proposed,
-/// 854 candidates: the interaction was 38 % of the cycle, most of it
-/// `hypot` and `exp` for obstacles metres away.
-const RAMP_CUTOFF: f64 = 20.0;
 
 /// Time over which the start-up ramp's acceleration builds up to `a_c`, s
 /// ([`SpeedUpProfile::jerk`] `= a_c / RAMP_ONSET`).
 const RAMP_ONSET: f64 = 1.0;
-
-/// An obstacle seen in the Frenet frame at one grid step.
-#[derive(Debug, Clone, Copy)]
-struct FrenetObstacle {
-    s: f64,
-    d: f64,
-    v: [f64; 2],
-    /// Squared centre distance beyond which its force is dropped
-    /// ([`RAMP_CUTOFF`]).
-    cutoff2: f64,
-    /// `radius + r_device + r0`: the centre distance where the ramp is ½.
-    offset: f64,
-}
 
 /// The world as the momentum objective sees it (ALGORITHM.md §3).
 struct WorldEnv<'a> {
@@ -64,16 +34,15 @@ struct WorldEnv<'a> {
     v_nom: f64,
     gamma: f64,
     clearance: f64,
-    obstacles: &'a [Vec<FrenetObstacle>],
+    obstacles: &'a [Vec<FrenetAgent>],
     sigma2: &'a [f64],
-    interaction: InteractionConfig,
+    /// The interaction force law ([`InteractionConfig::force_law`](amble_momentum::InteractionConfig::force_law)).
+    force: ForceLaw,
     /// The task's stop (destination, route end): caps `v_des(s)`.
     stop: Option<StopProfile>,
     /// The start-up ramp from the cycle's start: caps `v_des(s)`
     /// ([`PlannerConfig::pace_ramp`]).
     ramp: Option<SpeedUpProfile>,
-    /// `1/σ_r` of the interaction ramp.
-    inv_sigma_r: f64,
     /// `β` read at `s0` for the whole horizon
     /// ([`PlannerConfig::surface_at_start`]) rather than at each `s`.
     surface_at_start: bool,
@@ -118,39 +87,12 @@ impl Environment for WorldEnv<'_> {
         })
     }
 
+    /// `F_int` of the agents placed at step `k` ([`ForceLaw::force`]).
     fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
-        let Some(list) = self.obstacles.get(k).filter(|l| !l.is_empty()) else {
-            return [0.0, 0.0];
-        };
-        let c = &self.interaction;
-        let mut f = [0.0, 0.0];
-        for o in list {
-            let (ds, dd) = (p[0] - o.s, p[1] - o.d);
-            let dist2 = ds * ds + dd * dd;
-            // beyond the cut-off the ramp is below e^-RAMP_CUTOFF (2e-9):
-            // skipped without a square root or an exponential
-            if dist2 > o.cutoff2 {
-                continue;
-            }
-            let dist = dist2.sqrt().max(1e-6);
-            let inv = 1.0 / dist;
-            let n = [ds * inv, dd * inv];
-            let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
-            // (gap − r0)/σ_r with gap = dist − r_obstacle − r_device
-            let ramp = 1.0 / (1.0 + ((dist - o.offset) * self.inv_sigma_r).exp());
-            let a =
-                (c.alpha_max * ramp * (1.0 + c.closing_gain * closing.max(0.0))).min(c.alpha_max);
-            f[0] += a * n[0];
-            f[1] += a * n[1];
+        match self.obstacles.get(k).filter(|l| !l.is_empty()) {
+            Some(list) => self.force.force(list, p, v),
+            None => [0.0, 0.0],
         }
-        let norm2 = f[0] * f[0] + f[1] * f[1];
-        let f = if norm2 > c.alpha_max * c.alpha_max {
-            let k = c.alpha_max / norm2.sqrt();
-            [f[0] * k, f[1] * k]
-        } else {
-            f
-        };
-        [c.longitudinal_share * f[0], f[1]]
     }
 
     fn sigma2(&self, k: usize) -> f64 {
@@ -167,7 +109,7 @@ pub(crate) struct Proposed {
     objective: Vec<f64>,
     refined_ok: bool,
     prev: [Vec<f64>; 6],
-    obstacles: Vec<Vec<FrenetObstacle>>,
+    obstacles: Vec<Vec<FrenetAgent>>,
     sigma2: Vec<f64>,
     shared: Option<SharedInputs>,
     /// `shared` holds this cycle's inputs (its last reset passed the checks).
@@ -320,7 +262,7 @@ impl Proposed {
     /// prediction variance of the moving agents, each weighted by how near
     /// it comes to the device's expected position at that step (the previous
     /// plan, continued at constant velocity; without one, constant velocity
-    /// from `ξ0`), see [`uncertainty_weight`].
+    /// from `ξ0`), see [`InteractionConfig::uncertainty_weight`](amble_momentum::InteractionConfig::uncertainty_weight).
     #[expect(
         clippy::too_many_arguments,
         reason = "one cycle's inputs, passed through"
@@ -369,34 +311,19 @@ impl Proposed {
             let mut near = 0.0_f64;
             for o in self.near.iter().map(|&i| &world.obstacles[i]) {
                 let Some(st) = o.state_at(t) else { continue };
-                if (st.pose.x - c.x).hypot(st.pose.y - c.y) > ic.radius + o.bounding_radius() {
+                let radius = o.bounding_radius();
+                if !ic.reaches([st.pose.x - c.x, st.pose.y - c.y], radius) {
                     continue;
                 }
                 let pr = world.reference.project(st.pose.x, st.pose.y, Some(start.s));
                 let th = world.reference.eval(pr.s).theta;
-                let (sn, cs) = th.sin_cos();
-                let v = [
-                    st.velocity[0] * cs + st.velocity[1] * sn,
-                    -st.velocity[0] * sn + st.velocity[1] * cs,
-                ];
-                let radius = o.bounding_radius();
+                let agent =
+                    FrenetAgent::new((pr.s, pr.d), th, st.velocity, radius, device_radius, &ic);
                 if !o.is_static() {
-                    let gap =
-                        (pr.s - expected[0]).hypot(pr.d - expected[1]) - radius - device_radius;
-                    near = near.max(uncertainty_weight(
-                        gap,
-                        ic.uncertainty_r0,
-                        ic.uncertainty_sigma_r,
-                    ));
+                    let gap = agent.gap_to(expected, radius, device_radius);
+                    near = near.max(ic.uncertainty_weight(gap));
                 }
-                let cutoff = (ic.r0 + RAMP_CUTOFF * ic.sigma_r + radius + device_radius).max(0.0);
-                list.push(FrenetObstacle {
-                    s: pr.s,
-                    d: pr.d,
-                    v,
-                    cutoff2: cutoff * cutoff,
-                    offset: radius + device_radius + ic.r0,
-                });
+                list.push(agent);
             }
             let sigma = p.sigma0 + p.sigma_rate * k as f64 * dt;
             self.sigma2.push(sigma * sigma * near);
@@ -485,8 +412,7 @@ impl Proposed {
             clearance: device.half_width() + cfg.feasibility.safety_margin,
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
-            interaction: cfg.interaction,
-            inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            force: cfg.interaction.force_law(),
             surface_at_start: cfg.surface_at_start,
             stop: self.stop,
             ramp: self.ramp,
@@ -559,8 +485,7 @@ impl Proposed {
             clearance: device.half_width() + cfg.feasibility.safety_margin,
             obstacles: &self.obstacles,
             sigma2: &self.sigma2,
-            interaction: cfg.interaction,
-            inv_sigma_r: 1.0 / cfg.interaction.sigma_r,
+            force: cfg.interaction.force_law(),
             surface_at_start: cfg.surface_at_start,
             stop: self.stop,
             ramp: self.ramp,
@@ -616,126 +541,4 @@ fn previous_plan<'a>(
         d_d,
         d_dd,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use amble_path::ReferencePath;
-    use amble_world::{Corridor, Obstacle, SurfaceProfile};
-
-    fn straight_world(obstacles: Vec<Obstacle>) -> World {
-        World {
-            name: "straight".into(),
-            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
-            corridor: Corridor::constant(-1.1, 1.1).unwrap(),
-            obstacles,
-            surface: SurfaceProfile::default(),
-            speed_limit: None,
-            dt: 0.1,
-        }
-    }
-
-    /// `F_int` at step 0 of one agent at `(s, d)` moving at `v`, seen by a
-    /// device at `p` moving at `v_dev`, with the default configuration
-    /// except the longitudinal share (1, eq. (int_main) as written).
-    fn force(agent: [f64; 2], v: [f64; 2], p: [f64; 2], v_dev: [f64; 2]) -> [f64; 2] {
-        let world = straight_world(Vec::new());
-        let ic = InteractionConfig {
-            longitudinal_share: 1.0,
-            ..InteractionConfig::default()
-        };
-        let (radius, device_radius) = (0.3, 0.4);
-        let cutoff = ic.r0 + RAMP_CUTOFF * ic.sigma_r + radius + device_radius;
-        let obstacles = vec![vec![FrenetObstacle {
-            s: agent[0],
-            d: agent[1],
-            v,
-            cutoff2: cutoff * cutoff,
-            offset: radius + device_radius + ic.r0,
-        }]];
-        let env = WorldEnv {
-            world: &world,
-            s0: 0.0,
-            centre_on_reference: false,
-            centre_offset: 0.0,
-            v_nom: 1.0,
-            gamma: 0.0,
-            clearance: 0.5,
-            obstacles: &obstacles,
-            sigma2: &[],
-            interaction: ic,
-            stop: None,
-            ramp: None,
-            inv_sigma_r: 1.0 / ic.sigma_r,
-            surface_at_start: true,
-        };
-        env.interaction(0, p, v_dev)
-    }
-
-    /// Paper eq. (int_main)-(int_alpha): the force points from the agent
-    /// to the device, is bounded by ᾱ, vanishes past the cut-off, falls
-    /// with the gap and grows with the closing speed.
-    #[test]
-    fn interaction_force_points_away_is_bounded_and_grows_with_closing_speed() {
-        let alpha_max = InteractionConfig::default().alpha_max;
-        let norm = |f: [f64; 2]| f[0].hypot(f[1]);
-        // away from the agent: device ahead-left of it
-        let f = force([10.0, 0.0], [0.0, 0.0], [11.0, 0.5], [0.0, 0.0]);
-        assert!(f[0] > 0.0 && f[1] > 0.0, "{f:?}");
-        let cross = f[0] * 0.5 - f[1] * 1.0;
-        assert!(cross.abs() < 1e-12, "not along the separation: {f:?}");
-        // bounded by ᾱ, even at contact and closing fast
-        for gap in [0.0, 0.2, 0.5, 1.0] {
-            let f = force(
-                [10.0, 0.0],
-                [0.0, 0.0],
-                [10.0 - 0.001 - gap, 0.0],
-                [5.0, 0.0],
-            );
-            assert!(norm(f) <= alpha_max * (1.0 + 1e-12), "{gap}: {f:?}");
-        }
-        // zero past the cut-off (r0 + 20 σ_r + radii = 6.5 m)
-        let past = force([10.0, 0.0], [0.0, 0.0], [3.4, 0.0], [1.0, 0.0]);
-        assert!(past[0] == 0.0 && past[1] == 0.0, "{past:?}");
-        // falls with the distance
-        let mut last = f64::INFINITY;
-        for k in 0..30 {
-            let f = norm(force(
-                [10.0, 0.0],
-                [0.0, 0.0],
-                [8.9 - 0.1 * f64::from(k), 0.0],
-                [0.0, 0.0],
-            ));
-            assert!(f < last, "not falling at step {k}");
-            last = f;
-        }
-        // grows with the closing speed (below the bound), not with opening
-        let at = |v: f64| norm(force([10.0, 0.0], [0.0, 0.0], [7.5, 0.0], [v, 0.0]));
-        assert!(
-            at(0.5) > at(0.0) && at(1.0) > at(0.5),
-            "{} {} {}",
-            at(0.0),
-            at(0.5),
-            at(1.0)
-        );
-        assert!((at(-1.0) - at(0.0)).abs() < 1e-15);
-        // the agent's own motion counts the same way: an agent walking
-        // toward a standing device
-        let toward = norm(force([10.0, 0.0], [-1.0, 0.0], [7.5, 0.0], [0.0, 0.0]));
-        assert!((toward - at(1.0)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn uncertainty_weight_is_a_falling_ramp_half_at_r0() {
-        assert!((uncertainty_weight(1.0, 1.0, 0.25) - 0.5).abs() < 1e-12);
-        assert!(uncertainty_weight(-1.0, 1.0, 0.25) > 0.99);
-        assert!(uncertainty_weight(4.0, 1.0, 0.25) < 1e-5);
-        let mut last = 1.0;
-        for k in 0..40 {
-            let w = uncertainty_weight(-1.0 + 0.1 * f64::from(k), 1.0, 0.25);
-            assert!(w < last && w > 0.0);
-            last = w;
-        }
-    }
 }
