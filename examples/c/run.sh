@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Builds the C example against amble-capi's static library with the
 # system C compiler and runs it (.ci/run calls this). The profile of the
-# static library: $AMBLE_CAPI_PROFILE (default dev, as `cargo build`).
+# static library: $AMBLE_CAPI_PROFILE (default dev, as `cargo build`;
+# CI passes test, whose artifacts `cargo test` has built).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 profile="${AMBLE_CAPI_PROFILE:-dev}"
 cargo build --locked -p amble-capi --profile "$profile"
-dir="$profile"; [ "$profile" = dev ] && dir=debug
+# dev and test build into target/debug, every other profile into its name
+dir="$profile"; case "$profile" in dev|test) dir=debug ;; esac
 target="${CARGO_TARGET_DIR:-target}"
 out="$target/c-example"
 mkdir -p "$out"
