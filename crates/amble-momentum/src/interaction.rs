@@ -12,6 +12,8 @@
 //!
 //! [`Environment`]: crate::Environment
 
+use crate::error::{Error, Result};
+
 /// Argument of the interaction ramp's exponential past which the force is
 /// dropped: `σ((r0 − r)/σ_r) < e^−20 ≈ 2·10⁻⁹`, so the force changes by
 /// less than `2·10⁻⁹ ᾱ (1 + c Δv)`. Measured on campus_walkway, proposed,
@@ -81,6 +83,65 @@ impl Default for InteractionConfig {
 }
 
 impl InteractionConfig {
+    /// Checks every field: the bound, the gain and the radius finite and
+    /// `≥ 0`; `r0` and `uncertainty_r0` finite within ±1000 m; the two ramp
+    /// widths finite and `≥ 1e-6` (the ramps divide by them); the
+    /// longitudinal share in `[0, 1]`. The error names the field.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for the first field out of range.
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    expected,
+                })
+            }
+        };
+        for (name, value) in [
+            ("alpha_max", self.alpha_max),
+            ("closing_gain", self.closing_gain),
+            ("radius", self.radius),
+        ] {
+            check(
+                name,
+                value,
+                value.is_finite() && value >= 0.0,
+                "must be finite and >= 0",
+            )?;
+        }
+        for (name, value) in [("r0", self.r0), ("uncertainty_r0", self.uncertainty_r0)] {
+            check(
+                name,
+                value,
+                value.is_finite() && value.abs() <= 1e3,
+                "must be finite, within ±1000 m",
+            )?;
+        }
+        for (name, value) in [
+            ("sigma_r", self.sigma_r),
+            ("uncertainty_sigma_r", self.uncertainty_sigma_r),
+        ] {
+            check(
+                name,
+                value,
+                value.is_finite() && value >= 1e-6,
+                "must be finite and >= 1e-6 (the ramp divides by it)",
+            )?;
+        }
+        let share = self.longitudinal_share;
+        check(
+            "longitudinal_share",
+            share,
+            share.is_finite() && (0.0..=1.0).contains(&share),
+            "must be in [0, 1]",
+        )
+    }
+
     /// Whether an agent of bounding radius `agent_radius` whose centre is
     /// `offset = [dx, dy]` from the device's (world frame, m) is within the
     /// interaction [`radius`](Self::radius) of it (`|offset| ≤ radius +
@@ -134,6 +195,10 @@ pub struct FrenetAgent {
     pub cutoff2: f64,
     /// `radius + r_device + r0`: the centre distance where the ramp is ½, m.
     pub offset: f64,
+    /// Its bounding radius, m.
+    pub radius: f64,
+    /// The device's bounding radius, m.
+    pub device_radius: f64,
 }
 
 impl FrenetAgent {
@@ -162,15 +227,17 @@ impl FrenetAgent {
             v,
             cutoff2: cutoff * cutoff,
             offset: radius + device_radius + config.r0,
+            radius,
+            device_radius,
         }
     }
 
-    /// The gap (m) between a device of bounding radius `device_radius` at
-    /// `(s, d) = at` and this agent of bounding radius `radius`: their
-    /// centre distance in the `(s, d)` plane less both radii.
+    /// The gap (m) between the device at `(s, d) = at` and this agent:
+    /// their centre distance in the `(s, d)` plane less both bounding
+    /// radii.
     #[must_use]
-    pub fn gap_to(&self, at: [f64; 2], radius: f64, device_radius: f64) -> f64 {
-        (self.s - at[0]).hypot(self.d - at[1]) - radius - device_radius
+    pub fn gap_to(&self, at: [f64; 2]) -> f64 {
+        (self.s - at[0]).hypot(self.d - at[1]) - self.radius - self.device_radius
     }
 }
 
@@ -362,7 +429,33 @@ mod tests {
         // the cut-off and the half-ramp distance include both radii
         assert!((a.offset - (0.3 + 0.4 + ic.r0)).abs() < 1e-15);
         assert!((a.cutoff2.sqrt() - (ic.r0 + RAMP_CUTOFF * ic.sigma_r + 0.7)).abs() < 1e-12);
-        assert!((a.gap_to([1.0, 0.0], 0.3, 0.4) - 1.3).abs() < 1e-12);
+        assert!((a.gap_to([1.0, 0.0]) - 1.3).abs() < 1e-12);
+    }
+
+    /// Each field out of its range is refused by its own name; the
+    /// defaults pass.
+    #[test]
+    fn validate_names_each_bad_field() {
+        assert!(InteractionConfig::default().validate().is_ok());
+        type Spoil = fn(&mut InteractionConfig);
+        let cases: [(&str, Spoil); 8] = [
+            ("alpha_max", |c| c.alpha_max = -0.1),
+            ("closing_gain", |c| c.closing_gain = f64::NAN),
+            ("radius", |c| c.radius = f64::INFINITY),
+            ("r0", |c| c.r0 = 2e3),
+            ("uncertainty_r0", |c| c.uncertainty_r0 = f64::NAN),
+            ("sigma_r", |c| c.sigma_r = 0.0),
+            ("uncertainty_sigma_r", |c| c.uncertainty_sigma_r = 1e-9),
+            ("longitudinal_share", |c| c.longitudinal_share = 1.5),
+        ];
+        for (field, spoil) in cases {
+            let mut c = InteractionConfig::default();
+            spoil(&mut c);
+            match c.validate() {
+                Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
     }
 
     #[test]

@@ -241,42 +241,15 @@ fn divisors(cfg: &PlannerConfig) -> Result<(), Bad> {
             "must be > 0 (the prediction cost divides by it)",
         );
     }
-    let ic = &cfg.interaction;
-    for (field, value) in [
-        ("interaction.alpha_max", ic.alpha_max),
-        ("interaction.closing_gain", ic.closing_gain),
-        ("interaction.radius", ic.radius),
-    ] {
-        if !(value.is_finite() && value >= 0.0) {
-            return bad(field, value, "must be finite and >= 0");
-        }
-    }
-    for (field, value) in [
-        ("interaction.r0", ic.r0),
-        ("interaction.uncertainty_r0", ic.uncertainty_r0),
-    ] {
-        if !(value.is_finite() && value.abs() <= 1e3) {
-            return bad(field, value, "must be finite, within ±1000 m");
-        }
-    }
-    for (field, value) in [
-        ("interaction.sigma_r", ic.sigma_r),
-        ("interaction.uncertainty_sigma_r", ic.uncertainty_sigma_r),
-    ] {
-        if !(value.is_finite() && value >= 1e-6) {
-            return bad(
-                field,
+    if let Err(e) = cfg.interaction.validate() {
+        return match e {
+            amble_momentum::Error::InvalidParameter {
+                name,
                 value,
-                "must be finite and >= 1e-6 (the ramp divides by it)",
-            );
-        }
-    }
-    if !(ic.longitudinal_share.is_finite() && (0.0..=1.0).contains(&ic.longitudinal_share)) {
-        return bad(
-            "interaction.longitudinal_share",
-            ic.longitudinal_share,
-            "must be in [0, 1]",
-        );
+                expected,
+            } => bad(format!("interaction.{name}"), value, expected),
+            _ => bad("interaction", f64::NAN, "invalid"),
+        };
     }
     Ok(())
 }

@@ -320,7 +320,7 @@ impl Proposed {
                 let agent =
                     FrenetAgent::new((pr.s, pr.d), th, st.velocity, radius, device_radius, &ic);
                 if !o.is_static() {
-                    let gap = agent.gap_to(expected, radius, device_radius);
+                    let gap = agent.gap_to(expected);
                     near = near.max(ic.uncertainty_weight(gap));
                 }
                 list.push(agent);
