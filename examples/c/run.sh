@@ -6,7 +6,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 profile="${AMBLE_CAPI_PROFILE:-dev}"
-cargo build --locked -p amble-capi --profile "$profile"
+if [ "$profile" = test ]; then
+  # CI, after `cargo test --workspace`: the same target selection's feature
+  # resolution (dev-dependencies on), so that only amble-capi's static
+  # library is new; `-p amble-capi` alone resolves the dependencies'
+  # features differently and rebuilt most of them
+  cargo build --locked --workspace --profile test --lib --tests
+else
+  cargo build --locked -p amble-capi --profile "$profile"
+fi
 # dev and test build into target/debug, every other profile into its name
 dir="$profile"; case "$profile" in dev|test) dir=debug ;; esac
 target="${CARGO_TARGET_DIR:-target}"
