@@ -509,9 +509,15 @@ impl ReferencePath {
             let lo = c.saturating_sub(w);
             // saturating: a point 1e300 m away makes `w` saturate to usize::MAX
             let hi = c.saturating_add(w).min(n - 1);
-            let best = (lo..=hi)
-                .min_by(|&a, &b| dist2(a).total_cmp(&dist2(b)))
-                .unwrap_or(c);
+            // the first nearest node of the window (as `min_by` under
+            // `total_cmp`), each node's distance computed once
+            let (mut best, mut best_d) = (lo, dist2(lo));
+            for j in lo + 1..=hi {
+                let dj = dist2(j);
+                if best_d.total_cmp(&dj).is_gt() {
+                    (best, best_d) = (j, dj);
+                }
+            }
             let on_edge = (best == lo && lo > 0) || (best == hi && hi < n - 1);
             if !on_edge {
                 let local = self.refine(best, x, y);
@@ -539,9 +545,9 @@ impl ReferencePath {
         // global: refine the three best local minima of node distance (kept
         // in order, earlier nodes first on ties, without allocating)
         let mut minima = [(f64::INFINITY, usize::MAX); 3];
+        // each node's distance computed once, carried as its neighbours'
+        let (mut left, mut dj) = (f64::INFINITY, dist2(0));
         for j in 0..n {
-            let dj = dist2(j);
-            let left = if j > 0 { dist2(j - 1) } else { f64::INFINITY };
             let right = if j + 1 < n {
                 dist2(j + 1)
             } else {
@@ -554,6 +560,7 @@ impl ReferencePath {
                 minima.copy_within(at..2, at + 1);
                 minima[at] = (dj, j);
             }
+            (left, dj) = (dj, right);
         }
         let mut best: Option<(f64, Projection)> = None;
         for &(_, j) in minima.iter().filter(|m| m.1 != usize::MAX) {
