@@ -56,6 +56,7 @@ mod error;
 mod inputs;
 mod interaction;
 mod model;
+mod near;
 mod objective;
 mod polish;
 mod refine;

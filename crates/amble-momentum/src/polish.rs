@@ -253,6 +253,7 @@ impl Refiner {
             shared,
             sigma2,
             env,
+            near: None,
         };
         ps.clear();
         pd.clear();
