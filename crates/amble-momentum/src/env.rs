@@ -1,8 +1,6 @@
 //! How the world enters the optimisation: a trait the planner implements
 //! from its world and scenario (this crate depends on neither).
 
-use crate::interaction::{ForceLaw, FrenetAgent};
-
 /// The environment seen by the objective, all in the Frenet frame `(s, d)`.
 ///
 /// Every method is called with values of the current iterate (the sampled
@@ -33,26 +31,6 @@ pub trait Environment: Sync {
     /// (uncertainty_proxy)). Shared by every candidate, so the `ṡ²` part stays
     /// in the candidate-independent Hessian; a change refactors it.
     fn sigma2(&self, k: usize) -> f64;
-
-    /// The force law of [`interaction`](Self::interaction), when it is
-    /// [`ForceLaw::force`] over the agents of [`agents`](Self::agents):
-    /// the refinement then culls each step's agents to those that can
-    /// reach its iterates there (the same forces bit for bit, see
-    /// [`agents`](Self::agents)). `None` (the default): `interaction` is
-    /// asked as it is.
-    fn force_law(&self) -> Option<ForceLaw> {
-        None
-    }
-
-    /// The agents placed at step `k`, in the order `interaction` sums
-    /// them, or `None` where [`interaction`](Self::interaction) is not
-    /// `law.force(agents, p, v)`. Where both this and
-    /// [`force_law`](Self::force_law) are `Some`, `interaction(k, p, v)`
-    /// must equal `law.force(agents(k), p, v)` bit for bit. The default:
-    /// `None`.
-    fn agents(&self, _k: usize) -> Option<&[FrenetAgent]> {
-        None
-    }
 }
 
 /// An environment that is the same everywhere: constant pace and corridor,

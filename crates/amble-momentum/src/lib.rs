@@ -56,7 +56,6 @@ mod error;
 mod inputs;
 mod interaction;
 mod model;
-mod near;
 mod objective;
 mod polish;
 mod refine;

@@ -7,7 +7,6 @@ use crate::config::MomentumConfig;
 use crate::env::Environment;
 use crate::inputs::{SharedInputs, TerminalTarget};
 use crate::model::Axis;
-use crate::near::NearAgents;
 
 /// Every term of `J` for one trajectory (paper eq. (mto_obj),
 /// (mto_lagrangian_compact)); `total` is their sum. Running terms are summed
@@ -199,9 +198,6 @@ pub(crate) struct Problem<'a, E: Environment + ?Sized> {
     pub shared: &'a SharedInputs,
     pub sigma2: &'a [f64],
     pub env: &'a E,
-    /// The interaction's agents culled to this pass's iterates
-    /// ([`NearAgents`]); `None`: `env.interaction` at every sample.
-    pub near: Option<&'a NearAgents>,
 }
 
 /// The diagonal Hessian of the quadratic model: `qs`, `qd` per axis over the
@@ -217,29 +213,6 @@ pub(crate) struct Hessian {
 }
 
 impl<E: Environment + ?Sized> Problem<'_, E> {
-    /// `F_int` at step `k` for the device at `p` moving at `v`: from the
-    /// culled agents where they are kept, else from the environment (the
-    /// same value bit for bit).
-    #[inline]
-    fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
-        match self.near.and_then(|n| n.force(k, p, v)) {
-            Some(f) => f,
-            None => self.env.interaction(k, p, v),
-        }
-    }
-
-    /// This problem with the interaction's agents culled as in `near`.
-    pub(crate) fn with_near<'b>(&'b self, near: &'b NearAgents) -> Problem<'b, E> {
-        Problem {
-            w: self.w,
-            dt: self.dt,
-            shared: self.shared,
-            sigma2: self.sigma2,
-            env: self.env,
-            near: Some(near),
-        }
-    }
-
     pub(crate) fn steps(&self) -> usize {
         self.sigma2.len() - 1
     }
@@ -348,7 +321,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
                     v
                 }
             };
-            let f = self.interaction(k, [s, d], [s_d, d_d]);
+            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             let ed = d - d_c;
             let corr_d = potential_grad(w.k_d, w.f_d, ed) - kd * ed;
             out_s[i] = -dt * 2.0 * w.tr * ps[k];
@@ -407,7 +380,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
                     v
                 }
             };
-            let f = self.interaction(k, [s, d], [s_d, d_d]);
+            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             let (dvs, dvd) = (s_d - v_bar[k][0], d_d - v_bar[k][1]);
             o.kinetic += dt * 0.5 * w.kin * (dvs * dvs + dvd * dvd);
             o.assist_pace += dt * pace;
@@ -477,7 +450,7 @@ impl<E: Environment + ?Sized> Problem<'_, E> {
             let i = 3 * k;
             let (s, s_d, s_dd, d, d_d, d_dd) =
                 (xs[i], xs[i + 1], xs[i + 2], xd[i], xd[i + 1], xd[i + 2]);
-            let f = self.interaction(k, [s, d], [s_d, d_d]);
+            let f = self.env.interaction(k, [s, d], [s_d, d_d]);
             gs[i] = dt * 2.0 * w.tr * (s - ps[k]);
             gs[i + 1] = dt
                 * (w.kin * (s_d - v_bar[k][0])
@@ -585,7 +558,6 @@ mod tests {
             shared: &shared,
             sigma2: &sigma2,
             env: &Varying,
-            near: None,
         };
         let t = TerminalTarget {
             s1: 2.0,

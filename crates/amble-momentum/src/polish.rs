@@ -253,7 +253,6 @@ impl Refiner {
             shared,
             sigma2,
             env,
-            near: None,
         };
         ps.clear();
         pd.clear();

@@ -17,7 +17,6 @@ use crate::env::Environment;
 use crate::error::{Error, Result};
 use crate::inputs::{SharedInputs, TerminalTarget, Trajectory, check_batch, write_row};
 use crate::model::{Axis, Condensed};
-use crate::near::NearAgents;
 use crate::objective::{Hessian, LongCache, ObjectiveTerms, Problem, Weights};
 
 /// What one call of [`Refiner::refine_batch`] did.
@@ -210,8 +209,6 @@ pub struct Refiner {
     parallel: bool,
     /// Buffers of [`polish`](Refiner::polish), kept between cycles.
     pub(crate) polish_scratch: crate::polish::PolishScratch,
-    /// The interaction's agents culled to the current pass's iterates.
-    near: NearAgents,
 }
 
 impl Refiner {
@@ -228,7 +225,6 @@ impl Refiner {
             sampled: Sampled::default(),
             parallel: false,
             polish_scratch: crate::polish::PolishScratch::default(),
-            near: NearAgents::default(),
         })
     }
 
@@ -362,7 +358,6 @@ impl Refiner {
             shared,
             sigma2: &sigma2,
             env,
-            near: None,
         };
         let (xs, xd) = traj.stacked();
         let (ps, pd) = positions(sampled);
@@ -395,7 +390,6 @@ impl Refiner {
             shared,
             sigma2: &sigma2,
             env,
-            near: None,
         };
         let (xs, xd) = traj.stacked();
         let (ps, pd) = positions(sampled);
@@ -433,7 +427,6 @@ impl Refiner {
                 shared,
                 sigma2: &sigma2,
                 env,
-                near: None,
             };
             self.solve_with(&problem, batch, first, targets, shared, terms)
         });
@@ -461,7 +454,6 @@ impl Refiner {
             scratch,
             sampled,
             parallel,
-            near,
             ..
         } = self;
         let Some(fac) = factor.as_ref() else {
@@ -513,11 +505,7 @@ impl Refiner {
         let sampled_ref = &*sampled;
         // Right-hand side −Gᵀ(Q F ξ_0 + q) of candidate column j, with one
         // column's linear terms in (b_s, b_d).
-        let rhs = |problem: &Problem<'_, E>,
-                   j: usize,
-                   [xs, xd]: [&[f64]; 2],
-                   [us, ud]: [&mut [f64]; 2],
-                   buf: &mut RhsBuf| {
+        let rhs = |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
             let [b_s, b_d] = &mut buf.b;
             let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
             problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(&mut buf.cache));
@@ -559,16 +547,11 @@ impl Refiner {
             && config.relinearise_best < count
             && config.passes > 1
             && !keep_path;
-        // Before each evaluation of the environment over a set of columns,
-        // the interaction's agents are culled to the box of those columns'
-        // positions per step ([`NearAgents`]: the same forces bit for bit).
-        let env = problem.env;
         for pass in 0..config.passes {
             if screen && pass > 0 {
                 if pass == 1 {
-                    near.cull(env, n1, columns(&scratch.xs, &scratch.xd, 0..count));
                     score_into(
-                        &problem.with_near(near),
+                        problem,
                         targets,
                         sampled_ref,
                         first,
@@ -579,21 +562,16 @@ impl Refiner {
                     );
                     select_best(terms, config.relinearise_best, &mut scratch.active);
                 }
-                let active = scratch.active.iter().copied();
-                near.cull(env, n1, columns(&scratch.xs, &scratch.xd, active));
-                let p = problem.with_near(near);
                 relinearise_subset(
                     scratch,
                     [&fac.l_s, &fac.l_d],
                     &axis,
                     [x0s, x0d],
-                    |j, x, u, b| rhs(&p, j, x, u, b),
+                    rhs,
                     &mut b,
                 );
                 continue;
             }
-            near.cull(env, n1, columns(&scratch.xs, &scratch.xd, 0..count));
-            let p = problem.with_near(near);
             // Right-hand sides, one column per candidate.
             if *parallel {
                 par_columns(
@@ -605,13 +583,12 @@ impl Refiner {
                         b: [vec![0.0; rows], vec![0.0; rows]],
                         cache: LongCache::default(),
                     },
-                    |b, (j, u, x)| rhs(&p, j, x, u, b),
+                    |b, (j, u, x)| rhs(j, x, u, b),
                 );
             } else {
                 for j in 0..count {
                     let (us, ud) = (&mut scratch.us, &mut scratch.ud);
                     rhs(
-                        &p,
                         j,
                         [scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j)],
                         [us.col_as_slice_mut(j), ud.col_as_slice_mut(j)],
@@ -684,12 +661,9 @@ impl Refiner {
         }
         if screen {
             // the first pass's terms stand for the others
-            let active = scratch.active.iter().copied();
-            near.cull(env, n1, columns(&scratch.xs, &scratch.xd, active));
-            let problem = problem.with_near(near);
             for &j in &scratch.active {
                 terms[j] = score_one(
-                    &problem,
+                    problem,
                     targets,
                     sampled,
                     first,
@@ -699,9 +673,8 @@ impl Refiner {
                 );
             }
         } else {
-            near.cull(env, n1, columns(&scratch.xs, &scratch.xd, 0..count));
             score_into(
-                &problem.with_near(near),
+                problem,
                 targets,
                 sampled,
                 first,
@@ -863,14 +836,6 @@ impl Refiner {
         Ok(true)
     }
 
-    /// Reserves room for the interaction's agents of up to `agents` over
-    /// all steps of one batch (what [`Environment::agents`] gives, summed
-    /// over the steps), so that no later refinement with at most that many
-    /// allocates for them.
-    pub fn reserve_agents(&mut self, agents: usize) {
-        self.near.reserve(agents, 0);
-    }
-
     /// Reserves the solve's buffers for batches of up to `candidates`
     /// candidates of `samples` samples, so that no later refinement of at
     /// most that size allocates.
@@ -888,18 +853,8 @@ impl Refiner {
             m.reserve(steps, best);
         }
         self.scratch.active.reserve(candidates);
-        self.near.reserve(0, samples);
         self.sampled.reserve(candidates, samples);
     }
-}
-
-/// The stacked columns `js` of `xs` and `xd`, as pairs of slices.
-fn columns<'m>(
-    xs: &'m Mat<f64>,
-    xd: &'m Mat<f64>,
-    js: impl Iterator<Item = usize> + Clone + 'm,
-) -> impl Iterator<Item = (&'m [f64], &'m [f64])> + Clone + 'm {
-    js.map(move |j| (xs.col_as_slice(j), xd.col_as_slice(j)))
 }
 
 /// `J` and its terms of column `j` (candidate `first + j`) at the iterate,
@@ -1255,123 +1210,6 @@ mod tests {
             }
         }
         assert_relative_eq!(d[6], 0.6, epsilon = 1e-12);
-    }
-
-    /// Agents per step, as an environment gives them: through
-    /// `interaction` alone (`culled: false`) or also as a list with its
-    /// force law, which the refinement culls per pass.
-    struct Agents {
-        law: crate::ForceLaw,
-        steps: Vec<Vec<crate::FrenetAgent>>,
-        culled: bool,
-    }
-
-    impl Environment for Agents {
-        fn v_des(&self, _s: f64) -> f64 {
-            1.1
-        }
-        fn d_centre(&self, _s: f64) -> f64 {
-            0.0
-        }
-        fn d_bounds(&self, _s: f64) -> (f64, f64) {
-            (-2.0, 2.0)
-        }
-        fn interaction(&self, k: usize, p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
-            self.law.force(&self.steps[k], p, v)
-        }
-        fn sigma2(&self, _k: usize) -> f64 {
-            0.01
-        }
-        fn force_law(&self) -> Option<crate::ForceLaw> {
-            self.culled.then_some(self.law)
-        }
-        fn agents(&self, k: usize) -> Option<&[crate::FrenetAgent]> {
-            self.culled.then(|| self.steps[k].as_slice())
-        }
-    }
-
-    /// The per-pass cull of the interaction's agents changes no result:
-    /// agents near the candidates and far from them (a crowd 5–40 m
-    /// around the start), the batch refined with and without the lists,
-    /// every trajectory and every term equal bit for bit; and the cull
-    /// does drop agents.
-    #[test]
-    fn culled_agents_change_no_refined_candidate() {
-        let start = FrenetStart {
-            s: 2.0,
-            s_d: 0.9,
-            d: 0.1,
-            ..FrenetStart::default()
-        };
-        let specs: Vec<CandidateSpec> = (0..24)
-            .map(|i| CandidateSpec {
-                t_end: 2.0 + 0.5 * f64::from(i % 4),
-                longitudinal: Longitudinal::VelocityKeeping {
-                    s_d1: 0.6 + 0.2 * f64::from(i / 8),
-                    s_dd1: 0.0,
-                },
-                d_end: -1.0 + 0.4 * f64::from(i % 6),
-                index: [0; 3],
-            })
-            .collect();
-        let grid = Grid::new(0.1, 4.0);
-        let mut batch = CandidateBatch::default();
-        amble_sampling::fill(&mut batch, grid, &start, &specs, LateralMode::HighSpeed).unwrap();
-        let ic = crate::InteractionConfig::default();
-        let steps: Vec<Vec<crate::FrenetAgent>> = (0..batch.samples)
-            .map(|k| {
-                let t = 0.1 * k as f64;
-                (0..40)
-                    .map(|j| {
-                        let j = f64::from(j);
-                        let (s, d) = (2.0 + 5.0 + j * (j * 0.7).cos(), j * (j * 1.3).sin());
-                        let v = [0.5 * (j * 0.3).sin(), 0.4 * (j * 0.9).cos()];
-                        let at = (s + v[0] * t, d + v[1] * t);
-                        crate::FrenetAgent::new(at, 0.0, v, 0.3, 0.4, &ic)
-                    })
-                    .collect()
-            })
-            .collect();
-        let xi0 = start.time_form();
-        let shared = SharedInputs::holding_velocity(xi0, batch.samples, 80.0).unwrap();
-        let targets: Vec<TerminalTarget> = (0..batch.len())
-            .map(|c| TerminalTarget::from_row(&batch, c, [1.0, 0.0, 0.0, 0.0]))
-            .collect();
-        let config = MomentumConfig {
-            relinearise_best: 5,
-            passes: 3,
-            ..MomentumConfig::default()
-        };
-        let mut out = Vec::new();
-        for culled in [false, true] {
-            let env = Agents {
-                law: ic.force_law(),
-                steps: steps.clone(),
-                culled,
-            };
-            let mut b = batch.clone();
-            let mut r = Refiner::new(config.clone()).unwrap();
-            let stats = r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
-            let kept = r.near.kept();
-            out.push((b, stats.terms, kept));
-        }
-        let ((a, ta, _), (b, tb, kept)) = (&out[0], &out[1]);
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        for (x, y) in [
-            (&a.s, &b.s),
-            (&a.d, &b.d),
-            (&a.s_ddd, &b.s_ddd),
-            (&a.d_ddd, &b.d_ddd),
-        ] {
-            assert_eq!(bits(x), bits(y));
-        }
-        for (x, y) in ta.iter().zip(tb) {
-            assert_eq!(x.total.to_bits(), y.total.to_bits());
-            assert_eq!(x.interaction.to_bits(), y.interaction.to_bits());
-        }
-        assert!(ta.iter().any(|t| t.interaction != 0.0), "no interaction");
-        let all = 40 * (batch.samples - 1);
-        assert!(*kept > 0 && *kept < all, "kept {kept} of {all}");
     }
 
     #[test]

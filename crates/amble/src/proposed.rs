@@ -98,16 +98,6 @@ impl Environment for WorldEnv<'_> {
     fn sigma2(&self, k: usize) -> f64 {
         self.sigma2.get(k).copied().unwrap_or(0.0)
     }
-
-    /// [`interaction`](Self::interaction) is this law over
-    /// [`agents`](Self::agents).
-    fn force_law(&self) -> Option<ForceLaw> {
-        Some(self.force)
-    }
-
-    fn agents(&self, k: usize) -> Option<&[FrenetAgent]> {
-        self.obstacles.get(k).map(Vec::as_slice)
-    }
 }
 
 /// State and buffers of the proposed method, reused across cycles.
@@ -289,9 +279,6 @@ impl Proposed {
     ) {
         let ic = cfg.interaction;
         self.obstacles.resize_with(samples, Vec::new);
-        // the refinement's copy of them, culled per pass
-        self.refiner
-            .reserve_agents(samples.saturating_mul(world.obstacles.len()));
         self.sigma2.clear();
         let dt = cfg.sampling.dt;
         let c = &state.cartesian;
