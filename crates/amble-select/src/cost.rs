@@ -502,5 +502,47 @@ mod tests {
         assert_eq!(field.discs(), 4);
         assert_relative_eq!(field.cost(&b, 0, radius), all, max_relative = 1e-15);
         assert_relative_eq!(field.cost(&b, 0, radius), expected, epsilon = 1e-12);
+
+        // `cost_every` with a report: a candidate that passed carries the
+        // prediction term and is selected; one that failed gets none (its
+        // total is the lower bound) and is not; without a report the term
+        // is always there
+        let w = CostWeights::default();
+        let ctx = CostContext {
+            desired_speed: 1.0,
+            stop: None,
+            weights: &w,
+            ranking: Ranking::Peer,
+        };
+        let report = |reasons: amble_feasibility::ReasonSet| amble_feasibility::FeasibilityReport {
+            per_candidate: vec![reasons],
+            ..amble_feasibility::FeasibilityReport::default()
+        };
+        let mut costs = Vec::new();
+        let pass = report(amble_feasibility::ReasonSet::default());
+        let best = crate::cost_every(&b, &ctx, Some((&field, radius)), Some(&pass), &mut costs);
+        let full = costs[0];
+        assert_eq!(best, Some((0, full.total)));
+        assert_relative_eq!(full.prediction, w.prediction * expected, epsilon = 1e-12);
+        assert!(full.prediction > 0.0);
+        let mut failed = amble_feasibility::ReasonSet::default();
+        failed.insert(amble_feasibility::Reason::Collision);
+        let best = crate::cost_every(
+            &b,
+            &ctx,
+            Some((&field, radius)),
+            Some(&report(failed)),
+            &mut costs,
+        );
+        assert_eq!(best, None);
+        assert_eq!(costs[0].prediction, 0.0);
+        assert_relative_eq!(
+            costs[0].total,
+            full.total - full.prediction,
+            epsilon = 1e-12
+        );
+        let best = crate::cost_every(&b, &ctx, Some((&field, radius)), None, &mut costs);
+        assert_eq!(best, None);
+        assert_eq!(costs[0], full);
     }
 }

@@ -20,6 +20,13 @@ pub type Prediction<'a> = (&'a PredictionField, f64);
 /// that [`budgeted_selection`] starts from); returns the cheapest
 /// candidate that `feasible` passes and its total (lowest index on ties;
 /// `None` without a report or without a feasible finite one).
+///
+/// With a report, a candidate that failed a check gets no prediction
+/// cost (its terms are the lower bound above): it cannot be selected, and
+/// the term is the costliest to evaluate (every sample against the
+/// agents near it; at 50 pedestrians 8.3 of a 46 ms proposed cycle, 6 % of
+/// the candidates feasible: docs/PERFORMANCE.md, round 5). The selection
+/// is the same.
 pub fn cost_every(
     batch: &CandidateBatch,
     ctx: &CostContext<'_>,
@@ -30,11 +37,17 @@ pub fn cost_every(
     costs.clear();
     let mut best: Option<(usize, f64)> = None;
     for i in 0..batch.len() {
-        let pred = prediction.map_or(0.0, |(field, radius)| field.cost(batch, i, radius));
+        let passes = feasible.map(|r| r.per_candidate[i].is_empty());
+        let pred = match (prediction, passes) {
+            (Some((field, radius)), None | Some(true)) => field.cost(batch, i, radius),
+            _ => 0.0,
+        };
         let terms = ctx.terms(batch, i, pred);
         costs.push(terms);
-        let passes = feasible.is_some_and(|r| r.per_candidate[i].is_empty());
-        if passes && terms.total.is_finite() && best.is_none_or(|(_, b)| terms.total < b) {
+        if passes == Some(true)
+            && terms.total.is_finite()
+            && best.is_none_or(|(_, b)| terms.total < b)
+        {
             best = Some((i, terms.total));
         }
     }

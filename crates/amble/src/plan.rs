@@ -71,7 +71,10 @@ pub struct CandidateRecord {
     /// Whether the candidate was checked at all (always, unless the planner
     /// runs [`FeasibilityMode::CheapestFirst`](crate::FeasibilityMode)).
     pub checked: bool,
-    /// Total cost (`f64::INFINITY` if not evaluated).
+    /// Total cost (`f64::INFINITY` if not evaluated). With every
+    /// candidate checked, a candidate that failed a check holds its cost
+    /// without the prediction term (a lower bound: it cannot be selected,
+    /// so the term is not evaluated for it).
     pub cost: f64,
     /// Endpoint regulation energy R_ep (0 for the baseline cluster).
     pub r_ep: f64,
