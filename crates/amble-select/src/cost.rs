@@ -535,7 +535,7 @@ mod tests {
             &mut costs,
         );
         assert_eq!(best, None);
-        assert_eq!(costs[0].prediction, 0.0);
+        assert_relative_eq!(costs[0].prediction, 0.0);
         assert_relative_eq!(
             costs[0].total,
             full.total - full.prediction,
