@@ -449,37 +449,60 @@ fn a_walker_gives_way_at_a_bollard_and_then_goes_on() {
     }
 }
 
-/// The proposed method accelerates a car from rest on a free road as
-/// promptly as the baseline: time to 90 % of the pace at most 1.2 × the
-/// baseline's.
-#[test]
-#[ignore = "not met yet: the proposed car takes more than 12 s (baseline 3.8 s); \
-            RegulationConfig::comfort_accel says why (issue 12's tuning)"]
-fn the_proposed_method_starts_a_car_as_promptly_as_the_baseline() {
+/// Time (s) each method takes to bring a car from rest on a free, straight
+/// lane to 90 % of its pace, the proposed method with `proposed`.
+fn car_start_up_times(proposed: &PlannerConfig) -> [f64; 2] {
     let mut world = straight_walkway(400.0);
     world.corridor = Corridor::constant(-1.75, 1.75)
         .expect("lane")
         .with_end(400.0);
     let device = amble::device::bundled_vehicle();
     let target = 0.9 * device.desired_speed;
-    let mut times = Vec::new();
-    for method in METHODS {
+    let configs = [
+        PlannerConfig::for_method(Method::Baseline),
+        proposed.clone(),
+    ];
+    configs.map(|config| {
         let t = task(&world, 5.0, 0.0, 0.0, survival(15.0));
-        let mut planner = Planner::new(PlannerConfig::for_method(method), device.clone()).unwrap();
+        let name = config.method.name();
+        let mut planner = Planner::new(config, device.clone()).unwrap();
         let (plans, _) = drive(&mut planner, &world, &t, 120);
         let reached = plans
             .iter()
             .position(|p| p.trajectory.first().is_some_and(|q| q.v > target));
-        println!(
-            "{}: 90 % of the pace after {reached:?} steps",
-            method.name()
-        );
-        times.push(reached.expect("reaches 90 % of the pace in 12 s") as f64 * 0.1);
-    }
+        println!("{name}: 90 % of the pace after {reached:?} steps");
+        reached.expect("reaches 90 % of the pace in 12 s") as f64 * 0.1
+    })
+}
+
+/// The proposed method accelerates a car from rest on a free road as
+/// promptly as the baseline: time to 90 % of the pace at most 1.2 × the
+/// baseline's.
+#[test]
+#[ignore = "not met with the defaults: the proposed car takes 12+ s (baseline 4.1 s); \
+            PlannerConfig::pace_ramp_continue says why and what meeting it cost"]
+fn the_proposed_method_starts_a_car_as_promptly_as_the_baseline() {
+    let [b, p] = car_start_up_times(&PlannerConfig::for_method(Method::Proposed));
+    assert!(p <= 1.2 * b, "proposed {p} s, baseline {b} s");
+}
+
+/// With its start-up ramp continued across replans
+/// (`PlannerConfig::pace_ramp_continue`) and a car's comfort acceleration
+/// (2.5 m/s², the pace cue's bound raised to match) the proposed car
+/// starts as promptly as the baseline (4.3 s against 4.1 s when this was
+/// written); restarting the ramp's onset every cycle instead takes 7.5 s.
+#[test]
+fn a_continued_start_up_ramp_starts_a_car_as_promptly_as_the_baseline() {
+    let mut config = PlannerConfig::for_method(Method::Proposed);
+    config.pace_ramp_continue = true;
+    config.regulation.comfort_accel = 2.5;
+    config.momentum.f_bar_s = 2.5;
+    let [b, p] = car_start_up_times(&config);
+    assert!(p <= 1.2 * b, "proposed {p} s, baseline {b} s");
+    config.pace_ramp_continue = false;
+    let [_, restarted] = car_start_up_times(&config);
     assert!(
-        times[1] <= 1.2 * times[0],
-        "proposed {} s, baseline {} s",
-        times[1],
-        times[0]
+        restarted > 1.2 * b,
+        "restarting the onset: {restarted} s, baseline {b} s (the switch no longer matters?)"
     );
 }

@@ -727,23 +727,32 @@ impl StopProfile {
     }
 }
 
-/// The start-up counterpart of [`StopProfile`]: from speed `v0` at arc
-/// length `s0` the device speeds up with the acceleration growing at rate
-/// `jerk` from 0 to `accel` and then held there. Used as a cap on the pace
-/// a planner aims for while it is below it. With `t1 = a_c/j`,
-/// `Δ1 = v0 t1 + j t1³/6`, `v1 = v0 + j t1²/2` and `Δ = max(s − s0, 0)`:
+/// The start-up counterpart of [`StopProfile`]: from speed `v0` and
+/// acceleration `a0` at arc length `s0` the device speeds up with the
+/// acceleration growing at rate `jerk` from `a0` to `accel` and then held
+/// there. Used as a cap on the pace a planner aims for while it is below it.
+/// With `â0 = clamp(a0, 0, a_c)`, `t1 = (a_c − â0)/j`,
+/// `Δ1 = v0 t1 + ½ â0 t1² + j t1³/6`, `v1 = v0 + â0 t1 + j t1²/2` and
+/// `Δ = max(s − s0, 0)`:
 ///
-/// $$ v_{up}(s) = \begin{cases} v_0 + \tfrac12 j t^2,\ \ v_0 t + \tfrac16 j t^3 = \Delta & \Delta \le \Delta_1 \\
+/// $$ v_{up}(s) = \begin{cases} v_0 + \hat a_0 t + \tfrac12 j t^2,\ \ v_0 t + \tfrac12 \hat a_0 t^2 + \tfrac16 j t^3 = \Delta & \Delta \le \Delta_1 \\
 ///    \sqrt{v_1^2 + 2 a_c (\Delta - \Delta_1)} & \Delta > \Delta_1 \end{cases} $$
 ///
-/// the first branch by the cubic's one real root (Cardano). A start from
-/// rest is then free of an acceleration step and never above `a_c`.
+/// the first branch by the cubic's one non-negative root (Cardano when
+/// `â0 = 0`, else Newton's method from `t1`, which converges from above on
+/// the convex, increasing left side). A start from rest (`a0 = 0`) is then
+/// free of an acceleration step and never above `a_c`; a replan during the
+/// speed-up (`a0` the start state's acceleration) continues the ramp where
+/// the device is on it instead of restarting its onset from zero
+/// acceleration, which held a car at about half its `a_c`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedUpProfile {
     /// Arc length of the start, m.
     pub s0: f64,
     /// Speed at the start, m/s (negative read as 0).
     pub v0: f64,
+    /// Acceleration at the start, m/s² (read clamped to `[0, accel]`).
+    pub a0: f64,
     /// Acceleration `a_c > 0` of the speed-up, m/s².
     pub accel: f64,
     /// Jerk `j > 0` of its onset, m/s³.
@@ -754,8 +763,46 @@ impl SpeedUpProfile {
     /// The speed cap `v_up(s)` at arc length `s` (`v0` at and before `s0`).
     #[must_use]
     pub fn speed_cap(&self, s: f64) -> f64 {
-        jerk_limited_speed(self.v0, self.accel, self.jerk, s - self.s0)
+        let gap = s - self.s0;
+        let a0 = self.a0.clamp(0.0, self.accel.max(0.0));
+        if a0 > 0.0 {
+            jerk_limited_speed_from(self.v0, a0, self.accel, self.jerk, gap)
+        } else {
+            jerk_limited_speed(self.v0, self.accel, self.jerk, gap)
+        }
     }
+}
+
+/// [`jerk_limited_speed`] with the acceleration starting at `a0 ∈ (0, accel]`
+/// instead of 0 ([`SpeedUpProfile`]).
+fn jerk_limited_speed_from(v0: f64, a0: f64, accel: f64, jerk: f64, gap: f64) -> f64 {
+    let gap = gap.max(0.0);
+    let v0 = v0.max(0.0);
+    let (a, j) = (accel.max(1e-9), jerk.max(1e-9));
+    let t1 = ((a - a0) / j).max(0.0);
+    let gap1 = v0 * t1 + 0.5 * a0 * t1 * t1 + j * t1 * t1 * t1 / 6.0;
+    if gap > gap1 {
+        let v1 = v0 + a0 * t1 + 0.5 * j * t1 * t1;
+        return (v1 * v1 + 2.0 * a * (gap - gap1)).sqrt();
+    }
+    // f(t) = v0 t + ½ a0 t² + j t³/6 − Δ: increasing and convex on t ≥ 0
+    // with f(t1) ≥ 0, so Newton's iterates from t1 fall monotonically to
+    // the root
+    let mut t = t1;
+    for _ in 0..60 {
+        let f = v0 * t + 0.5 * a0 * t * t + j * t * t * t / 6.0 - gap;
+        let df = v0 + a0 * t + 0.5 * j * t * t;
+        if df <= 0.0 {
+            break;
+        }
+        let next = (t - f / df).max(0.0);
+        if (t - next).abs() <= 1e-15 * (1.0 + t) {
+            t = next;
+            break;
+        }
+        t = next;
+    }
+    v0 + a0 * t + 0.5 * j * t * t
 }
 
 /// The speed reached over the distance `gap` (m; negative read as 0) from
@@ -832,7 +879,7 @@ mod tests {
         fn following_the_speed_up_cap_stays_within_both_limits(
             v0 in 0.0f64..2.0, accel in 0.1f64..3.0, jerk in 0.2f64..4.0,
         ) {
-            let p = SpeedUpProfile { s0: 3.0, v0, accel, jerk };
+            let p = SpeedUpProfile { s0: 3.0, v0, a0: 0.0, accel, jerk };
             prop_assert!((p.speed_cap(3.0) - v0).abs() < 1e-12);
             prop_assert!((p.speed_cap(-10.0) - v0).abs() < 1e-12);
             let h = 1e-3;
@@ -852,6 +899,61 @@ mod tests {
                 a_prev = a;
             }
             prop_assert!(p.speed_cap(s + 1.0) >= p.speed_cap(s));
+        }
+    }
+
+    proptest! {
+        /// A replan during the speed-up changes nothing ahead: the profile
+        /// restarted from the state it reaches at any time `tau` (its arc
+        /// length, speed and acceleration there) gives the same cap from
+        /// there on as the original, in the onset and after it. The old cap,
+        /// which restarted its onset from zero acceleration, fails this.
+        #[test]
+        fn a_speed_up_restarted_on_its_own_ramp_is_the_same_ramp(
+            v0 in 0.0f64..5.0, a_share in 0.0f64..1.0, accel in 0.1f64..3.0,
+            jerk in 0.2f64..4.0, tau_share in 0.0f64..2.0, ahead in 0.0f64..60.0,
+        ) {
+            let a0 = a_share * accel;
+            let p = SpeedUpProfile { s0: 1.0, v0, a0, accel, jerk };
+            let t1 = (accel - a0) / jerk;
+            let tau = tau_share * t1;
+            // the state on the ramp at tau, in closed form
+            let (s, v, a) = if tau <= t1 {
+                (
+                    1.0 + v0 * tau + 0.5 * a0 * tau * tau + jerk * tau.powi(3) / 6.0,
+                    v0 + a0 * tau + 0.5 * jerk * tau * tau,
+                    a0 + jerk * tau,
+                )
+            } else {
+                let s1 = 1.0 + v0 * t1 + 0.5 * a0 * t1 * t1 + jerk * t1.powi(3) / 6.0;
+                let v1 = v0 + a0 * t1 + 0.5 * jerk * t1 * t1;
+                let dt = tau - t1;
+                (s1 + v1 * dt + 0.5 * accel * dt * dt, v1 + accel * dt, accel)
+            };
+            prop_assert!((p.speed_cap(s) - v).abs() <= 1e-9 * (1.0 + v), "cap {} at the state's speed {v}", p.speed_cap(s));
+            let q = SpeedUpProfile { s0: s, v0: v, a0: a, accel, jerk };
+            let (vp, vq) = (p.speed_cap(s + ahead), q.speed_cap(s + ahead));
+            prop_assert!((vp - vq).abs() <= 1e-9 * (1.0 + vp), "{vp} vs restarted {vq}");
+        }
+
+        /// From a start acceleration the cap rises at that acceleration
+        /// (its slope in time at the start), and a start acceleration of
+        /// (nearly) zero is the start from zero.
+        #[test]
+        fn the_speed_up_starts_at_its_start_acceleration(
+            v0 in 0.1f64..5.0, a_share in 0.0f64..1.0, accel in 0.1f64..3.0, jerk in 0.2f64..4.0,
+        ) {
+            let a0 = a_share * accel;
+            let p = SpeedUpProfile { s0: 0.0, v0, a0, accel, jerk };
+            // dv/dt = v dv/ds at the start
+            let eps = 1e-7;
+            let slope = v0 * (p.speed_cap(eps) - v0) / eps;
+            prop_assert!((slope - a0).abs() <= 1e-4 * (1.0 + a0), "slope {slope}, a0 {a0}");
+            let zero = SpeedUpProfile { a0: 0.0, ..p };
+            let tiny = SpeedUpProfile { a0: 1e-12, ..p };
+            for gap in [0.0, 0.3, 2.0, 20.0] {
+                prop_assert!((zero.speed_cap(gap) - tiny.speed_cap(gap)).abs() < 1e-9);
+            }
         }
     }
 

@@ -154,6 +154,24 @@ pub struct PlannerConfig {
     /// tuning T-junctions its `jerk_long` p95 fell from 0.48–0.52 to
     /// 0.13–0.17 m/s³ (the baseline 1.1–1.2), every goal still reached.
     pub pace_ramp: f64,
+    /// Proposed method: start each cycle's start-up ramp (`pace_ramp`) at
+    /// the start state's own acceleration `s̈0` (clamped to `[0, a_c]`)
+    /// instead of at zero ([`amble_world::SpeedUpProfile::a0`]), so that a
+    /// replan during the speed-up continues the ramp rather than restarting
+    /// its 1 s onset. Default false: restarting the onset every cycle holds
+    /// a car at about 1 m/s² whatever `regulation.comfort_accel` allows
+    /// (from rest to 90 % of its 10 m/s pace: 9.7 s with `comfort_accel`
+    /// 2.0 and `momentum.f_bar_s` 2.5, 7.5 s with 2.5 and 2.5; with this
+    /// switch 5.1 s and 4.3 s, the baseline 4.1 s). With true,
+    /// `comfort_accel` 2.5 and `f_bar_s` 2.5 the report set lost its
+    /// smoothness lead: `jerk_long` p95 below the baseline's on 5 of 14
+    /// scenarios (11 of 14 with the defaults), the acceleration peak on 1
+    /// of 14 (13), the car's peak 6.0–10.5 m/s² on the three T-junctions
+    /// (3.7–5.8 with the defaults); the boundary jerk jump stayed below
+    /// half the baseline's on 11 of 14 (10). Measured 2026-12-21 with
+    /// `cargo xtask experiments` (these values built in as defaults); see
+    /// docs/FIDELITY.md.
+    pub pace_ramp_continue: bool,
     /// Polish the winner with the constrained QP.
     pub polish: bool,
     /// Check every candidate (the default) or only until the cheapest
@@ -199,6 +217,7 @@ impl Default for PlannerConfig {
             surface_gamma: 0.5,
             surface_at_start: false,
             pace_ramp: 0.6,
+            pace_ramp_continue: false,
             polish: true,
             feasibility_mode: FeasibilityMode::All,
             threads: 1,

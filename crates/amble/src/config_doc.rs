@@ -33,6 +33,10 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
         "share of a_max in [0, 1]; below its pace the proposed method's pace cue aims at a start-up ramp rising at min(pace_ramp a_max, regulation.comfort_accel) with a 1 s onset; 0 = off",
     ),
     (
+        "pace_ramp_continue",
+        "bool; the proposed method's start-up ramp starts at the start state's own acceleration (true) or restarts its onset from zero acceleration every cycle (false)",
+    ),
+    (
         "polish",
         "bool; polish the proposed method's winner with the constrained QP",
     ),

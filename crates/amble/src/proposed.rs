@@ -392,6 +392,11 @@ impl Proposed {
             SpeedUpProfile {
                 s0: start.s,
                 v0: start.s_d,
+                a0: if cfg.pace_ramp_continue {
+                    start.s_dd
+                } else {
+                    0.0
+                },
                 accel,
                 jerk: accel / RAMP_ONSET,
             }
