@@ -15,11 +15,17 @@
 use crate::error::{Error, Result};
 
 /// Argument of the interaction ramp's exponential past which the force is
-/// dropped: `σ((r0 − r)/σ_r) < e^−20 ≈ 2·10⁻⁹`, so the force changes by
-/// less than `2·10⁻⁹ ᾱ (1 + c Δv)`. Measured on campus_walkway, proposed,
-/// 854 candidates: the interaction was 38 % of the cycle, most of it
-/// `hypot` and `exp` for obstacles metres away.
-pub const RAMP_CUTOFF: f64 = 20.0;
+/// dropped: `σ((r0 − r)/σ_r) < e^−10 ≈ 4.5·10⁻⁵`, so the force changes by
+/// less than `4.5·10⁻⁵ ᾱ (1 + c Δv)` per agent (a test checks the bound);
+/// with the defaults the cut-off is `r0 + 10 σ_r` = 3.3 m of gap. Measured
+/// on campus_walkway, proposed, 854 candidates: the interaction was 38 % of
+/// the cycle, most of it `hypot` and `exp` for obstacles metres away. Was
+/// 20 (2·10⁻⁹, 5.8 m of gap), where 88 % of the agent tests of a 50-agent
+/// crowd fell inside the cut-off; with 10 the report and tuning sets'
+/// tables are unchanged (10 of 28 report runs differ in the 6th decimal of
+/// a position), the crowd outcomes too, and the proposed crowd_50 cycle
+/// median fell by 13 % (docs/PERFORMANCE.md, round 6).
+pub const RAMP_CUTOFF: f64 = 10.0;
 
 /// Bounded interaction force (paper eq. (int_main)):
 /// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
@@ -267,7 +273,7 @@ impl ForceLaw {
         for o in agents {
             let (ds, dd) = (p[0] - o.s, p[1] - o.d);
             let dist2 = ds * ds + dd * dd;
-            // beyond the cut-off the ramp is below e^-RAMP_CUTOFF (2e-9):
+            // beyond the cut-off the ramp is below e^-RAMP_CUTOFF (4.5e-5):
             // skipped without a square root or an exponential
             if dist2 > o.cutoff2 {
                 continue;
@@ -319,6 +325,26 @@ mod tests {
         ic.force_law().force(&agents, p, v_dev)
     }
 
+    /// What the cut-off drops is within its bound: just inside it the
+    /// force of one agent is at most `ᾱ e^(−RAMP_CUTOFF) (1 + c Δv)`, and
+    /// just past it exactly 0, for closing speeds up to 3 m/s.
+    #[test]
+    fn the_force_dropped_at_the_cut_off_is_below_its_bound() {
+        let ic = InteractionConfig::default();
+        let cutoff = ic.r0 + RAMP_CUTOFF * ic.sigma_r + 0.3 + 0.4;
+        for closing in [0.0, 0.5, 1.0, 3.0] {
+            let bound = ic.alpha_max * (-RAMP_CUTOFF).exp() * (1.0 + ic.closing_gain * closing);
+            let inside = force([0.0, 0.0], [closing, 0.0], [cutoff - 1e-9, 0.0], [0.0, 0.0]);
+            let f = inside[0].hypot(inside[1]);
+            assert!(
+                f > 0.0 && f <= bound * (1.0 + 1e-6),
+                "{closing}: {f} > {bound}"
+            );
+            let past = force([0.0, 0.0], [closing, 0.0], [cutoff + 1e-9, 0.0], [0.0, 0.0]);
+            assert!(past[0] == 0.0 && past[1] == 0.0, "{closing}: {past:?}");
+        }
+    }
+
     /// Paper eq. (int_main)-(int_compact_aligned): the force points from
     /// the agent to the device, is bounded by ᾱ, vanishes past the cut-off,
     /// falls with the gap and grows with the closing speed.
@@ -341,7 +367,7 @@ mod tests {
             );
             assert!(norm(f) <= alpha_max * (1.0 + 1e-12), "{gap}: {f:?}");
         }
-        // zero past the cut-off (r0 + 20 σ_r + radii = 6.5 m)
+        // zero past the cut-off (r0 + RAMP_CUTOFF σ_r + radii = 4.0 m)
         let past = force([10.0, 0.0], [0.0, 0.0], [3.4, 0.0], [1.0, 0.0]);
         assert!(past[0] == 0.0 && past[1] == 0.0, "{past:?}");
         // falls with the distance
