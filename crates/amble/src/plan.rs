@@ -112,7 +112,12 @@ pub struct Plan {
     pub trajectory: Vec<TrajectoryPoint>,
     /// Index of the selected candidate in `candidates`.
     pub selected: Option<usize>,
-    /// Every candidate of the cycle.
+    /// Every candidate of the cycle. When a refining method found no
+    /// feasible refined candidate and tried its unrefined fallback (no time
+    /// budget set), these, `reason_counts`, `feasible` and
+    /// `kinematic_feasible` describe the fallback's unrefined set, whether
+    /// or not it found a plan (`fallback` true), so an emergency cycle's
+    /// counts are the unrefined set's.
     pub candidates: Vec<CandidateRecord>,
     /// Cost terms of the selected candidate.
     pub cost: CostTerms,
