@@ -449,30 +449,26 @@ fn a_walker_gives_way_at_a_bollard_and_then_goes_on() {
     }
 }
 
-/// Time (s) each method takes to bring a car from rest on a free, straight
-/// lane to 90 % of its pace, the proposed method with `proposed`.
-fn car_start_up_times(proposed: &PlannerConfig) -> [f64; 2] {
+/// Time (s) a planner with `config` takes to bring a car from rest on a
+/// free, straight lane to 90 % of its pace.
+fn car_start_up_time(config: &PlannerConfig) -> f64 {
     let mut world = straight_walkway(400.0);
     world.corridor = Corridor::constant(-1.75, 1.75)
         .expect("lane")
         .with_end(400.0);
     let device = amble::device::bundled_vehicle();
     let target = 0.9 * device.desired_speed;
-    let configs = [
-        PlannerConfig::for_method(Method::Baseline),
-        proposed.clone(),
-    ];
-    configs.map(|config| {
-        let t = task(&world, 5.0, 0.0, 0.0, survival(15.0));
-        let name = config.method.name();
-        let mut planner = Planner::new(config, device.clone()).unwrap();
-        let (plans, _) = drive(&mut planner, &world, &t, 120);
-        let reached = plans
-            .iter()
-            .position(|p| p.trajectory.first().is_some_and(|q| q.v > target));
-        println!("{name}: 90 % of the pace after {reached:?} steps");
-        reached.expect("reaches 90 % of the pace in 12 s") as f64 * 0.1
-    })
+    let t = task(&world, 5.0, 0.0, 0.0, survival(15.0));
+    let mut planner = Planner::new(config.clone(), device).unwrap();
+    let (plans, _) = drive(&mut planner, &world, &t, 120);
+    let reached = plans
+        .iter()
+        .position(|p| p.trajectory.first().is_some_and(|q| q.v > target));
+    println!(
+        "{}: 90 % of the pace after {reached:?} steps",
+        config.method.name()
+    );
+    reached.expect("reaches 90 % of the pace in 12 s") as f64 * 0.1
 }
 
 /// The proposed method accelerates a car from rest on a free road as
@@ -482,7 +478,8 @@ fn car_start_up_times(proposed: &PlannerConfig) -> [f64; 2] {
 #[ignore = "not met with the defaults: the proposed car takes 12+ s (baseline 4.1 s); \
             PlannerConfig::pace_ramp_continue says why and what meeting it cost"]
 fn the_proposed_method_starts_a_car_as_promptly_as_the_baseline() {
-    let [b, p] = car_start_up_times(&PlannerConfig::for_method(Method::Proposed));
+    let b = car_start_up_time(&PlannerConfig::for_method(Method::Baseline));
+    let p = car_start_up_time(&PlannerConfig::for_method(Method::Proposed));
     assert!(p <= 1.2 * b, "proposed {p} s, baseline {b} s");
 }
 
@@ -493,14 +490,15 @@ fn the_proposed_method_starts_a_car_as_promptly_as_the_baseline() {
 /// written); restarting the ramp's onset every cycle instead takes 7.5 s.
 #[test]
 fn a_continued_start_up_ramp_starts_a_car_as_promptly_as_the_baseline() {
+    let b = car_start_up_time(&PlannerConfig::for_method(Method::Baseline));
     let mut config = PlannerConfig::for_method(Method::Proposed);
     config.pace_ramp_continue = true;
     config.regulation.comfort_accel = 2.5;
     config.momentum.f_bar_s = 2.5;
-    let [b, p] = car_start_up_times(&config);
+    let p = car_start_up_time(&config);
     assert!(p <= 1.2 * b, "proposed {p} s, baseline {b} s");
     config.pace_ramp_continue = false;
-    let [_, restarted] = car_start_up_times(&config);
+    let restarted = car_start_up_time(&config);
     assert!(
         restarted > 1.2 * b,
         "restarting the onset: {restarted} s, baseline {b} s (the switch no longer matters?)"

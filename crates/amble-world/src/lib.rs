@@ -699,7 +699,7 @@ impl StopProfile {
     /// The speed cap `v_cap(s)` at arc length `s` (0 at and past `s_stop`).
     #[must_use]
     pub fn speed_cap(&self, s: f64) -> f64 {
-        jerk_limited_speed(0.0, self.decel, self.jerk, self.s_stop - s)
+        jerk_limited_speed(0.0, 0.0, self.decel, self.jerk, self.s_stop - s)
     }
 
     /// Nominal motion toward the speed `v_des` under the cap: from `(s0,
@@ -763,19 +763,18 @@ impl SpeedUpProfile {
     /// The speed cap `v_up(s)` at arc length `s` (`v0` at and before `s0`).
     #[must_use]
     pub fn speed_cap(&self, s: f64) -> f64 {
-        let gap = s - self.s0;
         let a0 = self.a0.clamp(0.0, self.accel.max(0.0));
-        if a0 > 0.0 {
-            jerk_limited_speed_from(self.v0, a0, self.accel, self.jerk, gap)
-        } else {
-            jerk_limited_speed(self.v0, self.accel, self.jerk, gap)
-        }
+        jerk_limited_speed(self.v0, a0, self.accel, self.jerk, s - self.s0)
     }
 }
 
-/// [`jerk_limited_speed`] with the acceleration starting at `a0 ∈ (0, accel]`
-/// instead of 0 ([`SpeedUpProfile`]).
-fn jerk_limited_speed_from(v0: f64, a0: f64, accel: f64, jerk: f64, gap: f64) -> f64 {
+/// The speed reached over the distance `gap` (m; negative read as 0) from
+/// `v0` with the acceleration growing at `jerk` from `a0 ∈ [0, accel]` to
+/// `accel` and held there ([`SpeedUpProfile`]; run backwards from rest,
+/// [`StopProfile`]). With `a0 = 0` the onset's cubic is solved by Cardano's
+/// formula; otherwise by Newton's method from `t1`, which on the cubic's
+/// increasing, convex side falls monotonically to the root.
+fn jerk_limited_speed(v0: f64, a0: f64, accel: f64, jerk: f64, gap: f64) -> f64 {
     let gap = gap.max(0.0);
     let v0 = v0.max(0.0);
     let (a, j) = (accel.max(1e-9), jerk.max(1e-9));
@@ -785,44 +784,30 @@ fn jerk_limited_speed_from(v0: f64, a0: f64, accel: f64, jerk: f64, gap: f64) ->
         let v1 = v0 + a0 * t1 + 0.5 * j * t1 * t1;
         return (v1 * v1 + 2.0 * a * (gap - gap1)).sqrt();
     }
-    // f(t) = v0 t + ½ a0 t² + j t³/6 − Δ: increasing and convex on t ≥ 0
-    // with f(t1) ≥ 0, so Newton's iterates from t1 fall monotonically to
-    // the root
-    let mut t = t1;
-    for _ in 0..60 {
-        let f = v0 * t + 0.5 * a0 * t * t + j * t * t * t / 6.0 - gap;
-        let df = v0 + a0 * t + 0.5 * j * t * t;
-        if df <= 0.0 {
-            break;
-        }
-        let next = (t - f / df).max(0.0);
-        if (t - next).abs() <= 1e-15 * (1.0 + t) {
+    let t = if a0 > 0.0 {
+        // f(t) = v0 t + ½ a0 t² + j t³/6 − Δ with f(t1) ≥ 0
+        let mut t = t1;
+        for _ in 0..60 {
+            let f = v0 * t + 0.5 * a0 * t * t + j * t * t * t / 6.0 - gap;
+            let df = v0 + a0 * t + 0.5 * j * t * t;
+            if df <= 0.0 {
+                break;
+            }
+            let next = (t - f / df).max(0.0);
+            let done = (t - next).abs() <= 1e-15 * (1.0 + t);
             t = next;
-            break;
+            if done {
+                break;
+            }
         }
-        t = next;
-    }
+        t
+    } else {
+        // t³ + p t + q = 0 with p = 6 v0/j ≥ 0, q = −6Δ/j: one real root
+        let (p, q) = (6.0 * v0 / j, -6.0 * gap / j);
+        let r = (0.25 * q * q + p * p * p / 27.0).sqrt();
+        ((-0.5 * q + r).cbrt() + (-0.5 * q - r).cbrt()).max(0.0)
+    };
     v0 + a0 * t + 0.5 * j * t * t
-}
-
-/// The speed reached over the distance `gap` (m; negative read as 0) from
-/// `v0` with the acceleration growing at `jerk` from 0 to `accel` and held
-/// there ([`SpeedUpProfile`]; run backwards, [`StopProfile`]).
-fn jerk_limited_speed(v0: f64, accel: f64, jerk: f64, gap: f64) -> f64 {
-    let gap = gap.max(0.0);
-    let v0 = v0.max(0.0);
-    let (a, j) = (accel.max(1e-9), jerk.max(1e-9));
-    let t1 = a / j;
-    let gap1 = v0 * t1 + j * t1 * t1 * t1 / 6.0;
-    if gap > gap1 {
-        let v1 = v0 + 0.5 * j * t1 * t1;
-        return (v1 * v1 + 2.0 * a * (gap - gap1)).sqrt();
-    }
-    // t³ + p t + q = 0 with p = 6 v0/j ≥ 0, q = −6Δ/j: one real root
-    let (p, q) = (6.0 * v0 / j, -6.0 * gap / j);
-    let r = (0.25 * q * q + p * p * p / 27.0).sqrt();
-    let t = ((-0.5 * q + r).cbrt() + (-0.5 * q - r).cbrt()).max(0.0);
-    v0 + 0.5 * j * t * t
 }
 
 /// Everything a planner sees of the environment.

@@ -158,19 +158,23 @@ pub struct PlannerConfig {
     /// the start state's own acceleration `s̈0` (clamped to `[0, a_c]`)
     /// instead of at zero ([`amble_world::SpeedUpProfile::a0`]), so that a
     /// replan during the speed-up continues the ramp rather than restarting
-    /// its 1 s onset. Default false: restarting the onset every cycle holds
-    /// a car at about 1 m/s² whatever `regulation.comfort_accel` allows
-    /// (from rest to 90 % of its 10 m/s pace: 9.7 s with `comfort_accel`
-    /// 2.0 and `momentum.f_bar_s` 2.5, 7.5 s with 2.5 and 2.5; with this
-    /// switch 5.1 s and 4.3 s, the baseline 4.1 s). With true,
-    /// `comfort_accel` 2.5 and `f_bar_s` 2.5 the report set lost its
-    /// smoothness lead: `jerk_long` p95 below the baseline's on 5 of 14
-    /// scenarios (11 of 14 with the defaults), the acceleration peak on 1
-    /// of 14 (13), the car's peak 6.0–10.5 m/s² on the three T-junctions
-    /// (3.7–5.8 with the defaults); the boundary jerk jump stayed below
-    /// half the baseline's on 11 of 14 (10). Measured 2026-12-21 with
-    /// `cargo xtask experiments` (these values built in as defaults); see
-    /// docs/FIDELITY.md.
+    /// its 1 s onset. Restarting the onset every cycle holds a car at about
+    /// 1 m/s² whatever `regulation.comfort_accel` allows (from rest to 90 %
+    /// of its 10 m/s pace: 9.7 s with `comfort_accel` 2.0 and
+    /// `momentum.f_bar_s` 2.5, 7.5 s with 2.5 and 2.5; with this switch
+    /// 5.1 s and 4.3 s, the baseline 4.1 s; `tests/it/task.rs`).
+    ///
+    /// Default false, chosen on the tuning set: with true, `comfort_accel`
+    /// 2.5 and `f_bar_s` 2.5, the four tuning T-junctions' `jerk_long` p95
+    /// rose from 0.18 to 1.40–1.57 m/s³ (the baseline 1.12–1.21) and the
+    /// walkers' from 0.181 / 0.112 / 0.122 to 0.231 / 0.187 / 0.187 on
+    /// campus_walkway / corridor_pedestrians / junction_turn (the baseline
+    /// 0.130 / 0.128 / 0.137), their acceleration peak from 0.21–0.25 to
+    /// 0.298 m/s²; the boundary jerk jump fell (T-junctions 0.014–0.016 →
+    /// 0.008–0.011, walkers 0.0045–0.0104 → 0.0033–0.0094). These
+    /// tuning-set figures alone decide it; the report set, measured as well,
+    /// agrees (docs/FIDELITY.md). Measured 2026-12-21 with these values
+    /// built in as defaults.
     pub pace_ramp_continue: bool,
     /// Polish the winner with the constrained QP.
     pub polish: bool,
