@@ -272,15 +272,28 @@ impl Checker {
             return ReasonSet::only(Reason::Curvature);
         }
         let row = batch.row(c);
-        let checked = if self.config.peer_compat {
+        let peer = self.config.peer_compat;
+        let checked = if peer {
             let k = batch.meta[c].valid_samples.min(batch.samples);
             row.start..row.start + k
         } else {
             row.clone()
         };
+        // the first sample's speed, acceleration and curvature are the
+        // present state's, which no candidate can change: a limit it
+        // leaves (a braking state a hair past the brake limit in the
+        // Cartesian frame) would fail every candidate alike and leave only
+        // the emergency stop. Its jerk and curvature rate are the
+        // candidate's own, so those checks keep it.
+        let after_start = (row.start + 1).min(row.end)..row.end;
         let mut set = ReasonSet::EMPTY;
         for r in Reason::ALL {
-            if self.active.contains(r) && self.violates(r, batch, world, c, checked.clone()) {
+            let range = if !peer && set_by_start(r) {
+                after_start.clone()
+            } else {
+                checked.clone()
+            };
+            if self.active.contains(r) && self.violates(r, batch, world, c, range) {
                 set.insert(r);
                 if !self.config.count_all_reasons {
                     break;
@@ -366,7 +379,7 @@ impl Checker {
     /// try the tightest bounds over the whole row's reach first, one
     /// look-up per candidate, which accept most samples of a candidate
     /// well inside the corridor.
-    fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
+    pub fn leaves_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> bool {
         let m = self.footprint.margin();
         let radius = self.footprint.bounding_radius();
         // The tightest bounds over the whole row's reach (every footprint
@@ -419,10 +432,22 @@ impl Checker {
 
     /// Obstacle check at every collision instant of candidate `c`.
     fn hits_obstacle(&self, b: &CandidateBatch, c: usize) -> bool {
+        self.first_obstacle_hit(b, c).is_some()
+    }
+
+    /// The first collision instant `j` (time `j·dt/n` after the batch's
+    /// start, `n` the sub-steps) at which candidate `c` of the batch last
+    /// [`prepare`](Self::prepare)d meets an obstacle, `None` if it meets
+    /// none (the corridor is not looked at).
+    #[must_use]
+    pub fn first_obstacle_hit(&self, b: &CandidateBatch, c: usize) -> Option<usize> {
+        if c >= b.len() || b.samples == 0 {
+            return None;
+        }
         let n = self.collision.substeps();
         let row = b.row(c);
         let instants = (b.samples - 1) * n + 1;
-        (0..instants).any(|j| {
+        (0..instants).find(|&j| {
             let (k, w) = (j / n, (j % n) as f64 / n as f64);
             let i = row.start + k;
             let pose = if j % n == 0 {
@@ -441,6 +466,20 @@ impl Checker {
             self.collision.collides(&self.footprint, pose, j)
         })
     }
+}
+
+/// Whether `reason` checks only what the start state fixes at the first
+/// sample (speed, acceleration, curvature and what follows from them), so
+/// that every candidate of a cycle has the same value there.
+fn set_by_start(reason: Reason) -> bool {
+    matches!(
+        reason,
+        Reason::Velocity
+            | Reason::Acceleration
+            | Reason::Curvature
+            | Reason::YawRate
+            | Reason::LateralAcceleration
+    )
 }
 
 /// Whether some sample of `range` fails the test `ok`.

@@ -9,7 +9,10 @@
 //!
 //! # The checks
 //!
-//! On every sample `k = 0..=N` of the whole horizon (the padded part too),
+//! On every sample `k = 0..=N` of the whole horizon (the padded part too;
+//! speed, acceleration, curvature, yaw rate and lateral acceleration from
+//! `k = 1`, since at `k = 0` they are the present state's, the same for
+//! every candidate; the peer's checks keep `k = 0`),
 //! with limits from the device ([`amble_device::Limits`]) and every limit
 //! `L` passed within a tolerance `x ≤ L + 10⁻⁹·max(|L|, 1)` ([`TOL`]):
 //!

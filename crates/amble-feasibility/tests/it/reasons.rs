@@ -3,7 +3,7 @@
 
 use amble_feasibility::{Checker, FeasibilityConfig, FeasibilityReport, Reason, ReasonSet};
 
-use crate::common::{SAMPLES, circle, device, fixed, reasons, run, straight, world};
+use crate::common::{HALF_L, SAMPLES, circle, device, fixed, reasons, run, straight, world};
 
 /// A candidate that breaks only `reason` (sample 12, or a stretch for the
 /// collision and corridor cases).
@@ -258,4 +258,104 @@ fn a_walker_pivots_below_the_pivot_speed_and_a_vehicle_never_does() {
     let mut report = FeasibilityReport::default();
     checker.check(&sharp(0.1), &w, 0.0, &mut report);
     assert!(report.per_candidate[0].contains(Reason::Curvature));
+}
+
+/// The first sample's speed, acceleration and curvature are the present
+/// state's, which no candidate can change: a limit they leave fails no
+/// candidate (a braking state a hair past the brake limit would otherwise
+/// fail them all). The same violation one sample later fails. The jerk and
+/// the curvature rate at the first sample are the candidate's own and are
+/// checked there; so are the peer's checks, and a collision at the first
+/// sample is still a collision.
+#[test]
+fn the_present_state_fails_no_kinematic_check() {
+    let set_by_start = [
+        Reason::Velocity,
+        Reason::Acceleration,
+        Reason::Curvature,
+        Reason::YawRate,
+        Reason::LateralAcceleration,
+    ];
+    for reason in Reason::ALL {
+        if reason == Reason::Collision {
+            continue;
+        }
+        let (mut b, w) = violating(reason);
+        // move the violation from sample 12 to sample 0 (the lateral
+        // acceleration case sets κ on every sample: keep it there)
+        let (v, a, j, k, kd) = (b.v[12], b.a[12], b.d_ddd[12], b.kappa[12], b.kappa_dot[12]);
+        let mut clean = straight(1.0, 0.0);
+        if reason == Reason::LateralAcceleration {
+            clean.kappa.fill(0.6);
+        }
+        let (cv, ca, cj, ck, ckd) = (
+            clean.v[12],
+            clean.a[12],
+            clean.d_ddd[12],
+            clean.kappa[12],
+            clean.kappa_dot[12],
+        );
+        (b.v[12], b.a[12], b.d_ddd[12], b.kappa[12], b.kappa_dot[12]) = (cv, ca, cj, ck, ckd);
+        (b.v[0], b.a[0], b.d_ddd[0], b.kappa[0], b.kappa_dot[0]) = (v, a, j, k, kd);
+        let expected = if set_by_start.contains(&reason) {
+            ReasonSet::EMPTY
+        } else {
+            ReasonSet::only(reason)
+        };
+        assert_eq!(reasons(&b, &w), expected, "{reason} at sample 0");
+        // one sample later it fails
+        let mut later = b.clone();
+        (
+            later.v[1],
+            later.a[1],
+            later.d_ddd[1],
+            later.kappa[1],
+            later.kappa_dot[1],
+        ) = (v, a, j, k, kd);
+        assert!(reasons(&later, &w).contains(reason), "{reason} at sample 1");
+    }
+    // the peer's checks look at the first sample too
+    let mut b = straight(1.0, 0.0);
+    b.a[0] = 1.5;
+    let peer = FeasibilityConfig {
+        peer_compat: true,
+        ..FeasibilityConfig::default()
+    };
+    let report = run(peer, &b, &world(vec![]), 0.0);
+    assert!(!report.is_feasible(0));
+    // an obstacle on the present position is a collision
+    let b = straight(0.0, 0.0);
+    let w = world(vec![fixed(circle(0.3), 0.0, 0.0)]);
+    assert_eq!(reasons(&b, &w), ReasonSet::only(Reason::Collision));
+}
+
+/// `first_obstacle_hit` is the first sub-step instant whose pose meets an
+/// obstacle: a disc ahead on the path is met when the footprint's front
+/// reaches it, and a clear path meets nothing.
+#[test]
+fn the_first_obstacle_hit_is_where_the_footprint_reaches_the_obstacle() {
+    let dev = device();
+    let b = straight(1.0, 0.0);
+    let mut checker = Checker::new(FeasibilityConfig::default(), &dev).unwrap();
+    let w = world(vec![]);
+    checker.prepare(&b, &w, 0.0);
+    assert_eq!(checker.first_obstacle_hit(&b, 0), None);
+    let x_obstacle = 2.0;
+    let w = world(vec![fixed(circle(0.3), x_obstacle, 0.0)]);
+    checker.prepare(&b, &w, 0.0);
+    let j = checker
+        .first_obstacle_hit(&b, 0)
+        .expect("the disc is on the path");
+    let n = checker.collision_world().substeps();
+    let t = j as f64 * b.dt / n as f64;
+    // the device moves at 1 m/s: contact when its front plus the margin
+    // reaches the disc's edge, within one sub-step
+    let reach = HALF_L + checker.footprint().margin();
+    let expected = x_obstacle - 0.3 - reach;
+    assert!(
+        (t - expected).abs() <= b.dt / n as f64 + 1e-9,
+        "contact at {t} s, expected {expected} s"
+    );
+    // past the batch there is nothing
+    assert_eq!(checker.first_obstacle_hit(&b, 1), None);
 }
