@@ -6,9 +6,11 @@ use amble_eval::{SimConfig, StopReason};
 
 use crate::common::run;
 
-/// A 1.4 m wide corridor closed by a wall 1.2 m ahead of a walker at
-/// rest: it cannot move forward, and a pedestrian (id 2: the wall is 1)
-/// walks into it from behind at 1 m/s.
+/// A 1.4 m wide corridor closed by a wall just ahead of a walker at rest
+/// (its near face 0.7 m ahead of the reference point): it cannot move
+/// forward, and a pedestrian (id 2: the wall is 1) walks into it from
+/// behind at 1 m/s. (With the wall 1.2 m ahead, the proposed method's
+/// evasive choice creeps into the room left and is hit at 0.06 m/s.)
 const RUN_INTO_STANDING: &str = r#"
 name = "run_into_standing"
 dt = 0.1
@@ -23,7 +25,7 @@ kind = "wall"
 shape = "rectangle"
 length = 0.2
 width = 3.0
-s = 4.2
+s = 3.8
 
 [[pedestrians]]
 waypoints = [[-3.0, 0.0], [10.0, 0.0]]
@@ -59,7 +61,7 @@ fn an_agent_walking_into_a_standing_walker_is_a_collision_at_rest_with_its_id() 
 /// coming at 2 m/s from 5 m ahead, too close to stop for (2 s of braking
 /// at 0.5 m/s²), so the contact happens in motion.
 fn without_wall(pedestrian: &str, speed: &str, time_limit: &str) -> String {
-    let wall = "[[static_obstacles]]\nkind = \"wall\"\nshape = \"rectangle\"\nlength = 0.2\nwidth = 3.0\ns = 4.2\n";
+    let wall = "[[static_obstacles]]\nkind = \"wall\"\nshape = \"rectangle\"\nlength = 0.2\nwidth = 3.0\ns = 3.8\n";
     assert!(RUN_INTO_STANDING.contains(wall));
     RUN_INTO_STANDING
         .replace(wall, "")
@@ -158,6 +160,15 @@ fn recheck(
     world: &amble::world::World,
     plan: &amble::Plan,
 ) -> amble::feasibility::ReasonSet {
+    recheck_corridor(planner, world, plan).0
+}
+
+/// [`recheck`], and whether the plan leaves the corridor.
+fn recheck_corridor(
+    planner: &amble::Planner,
+    world: &amble::world::World,
+    plan: &amble::Plan,
+) -> (amble::feasibility::ReasonSet, bool) {
     use amble::sampling::{CandidateBatch, CandidateMeta, LateralMode};
     let tr = &plan.trajectory;
     let n = tr.len();
@@ -199,7 +210,51 @@ fn recheck(
             .expect("checker");
     let mut report = amble::feasibility::FeasibilityReport::default();
     checker.check(&b, world, plan.t0, &mut report);
-    report.per_candidate[0]
+    (
+        report.per_candidate[0],
+        checker.leaves_corridor(&b, world, 0),
+    )
+}
+
+/// Where every candidate and the stop collide, the cycle takes the
+/// candidate that meets its first obstacle latest when the stop would meet
+/// one sooner (crowd_25, proposed, from about 20 s: a pedestrian walks at
+/// the braking walker). Every such plan keeps every limit, stays in the
+/// corridor and short of the route's end; it is reported as an emergency
+/// cycle, with `Plan::evasive` set.
+#[test]
+fn an_evasive_plan_keeps_every_limit_and_the_corridor() {
+    let sc = crate::common::scenario("walkway/crowd/crowd_25.toml");
+    let sim = SimConfig {
+        replan_every: 1,
+        max_steps: Some(225),
+    };
+    let cfg = amble::PlannerConfig::for_method(Method::Proposed);
+    let mut planner = amble::Planner::new(cfg, amble::device::bundled_walker()).expect("planner");
+    let r = amble_eval::run(&sc, &mut planner, &sim, true, |_, _| {}).expect("runs");
+    let hard_end = amble::task::hard_end(
+        &sc.world,
+        planner.device(),
+        planner.config().feasibility.safety_margin,
+    );
+    let mut evasive = 0;
+    for plan in r.plans.iter().filter(|p| p.evasive) {
+        evasive += 1;
+        assert_eq!(plan.status, amble::PlanStatus::Emergency, "t = {}", plan.t0);
+        assert_eq!(plan.selected, None);
+        let (failed, leaves) = recheck_corridor(&planner, &sc.world, plan);
+        let collision = amble::feasibility::ReasonSet::only(amble::feasibility::Reason::Collision);
+        assert_eq!(failed, collision, "t = {}: {failed:?}", plan.t0);
+        assert!(!leaves, "t = {}: leaves the corridor", plan.t0);
+        assert!(plan.trajectory.iter().all(|p| p.s <= hard_end + 1e-9));
+    }
+    assert!(evasive > 0, "no evasive cycle in {} plans", r.plans.len());
+    // a regular plan is never marked evasive
+    assert!(
+        r.plans
+            .iter()
+            .all(|p| !p.evasive || p.status == amble::PlanStatus::Emergency)
+    );
 }
 
 /// Under a time budget small enough to cut the cycle, every returned plan

@@ -117,6 +117,9 @@ pub struct CycleRecord {
     /// Whether the planner's time budget cut the cycle short
     /// ([`amble::Plan::budget_cut`]).
     pub budget_cut: bool,
+    /// Whether an emergency cycle took the latest-colliding candidate
+    /// instead of the stop ([`amble::Plan::evasive`]).
+    pub evasive: bool,
 }
 
 /// A finished run.
@@ -330,6 +333,7 @@ fn cycle_record(
         }),
         params: plan.candidates.iter().map(|c| c.index).collect(),
         budget_cut: plan.budget_cut,
+        evasive: plan.evasive,
     }
 }
 

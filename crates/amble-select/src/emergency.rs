@@ -10,6 +10,7 @@ use amble_sampling::{
 };
 use amble_world::World;
 
+use crate::evade::{Checked, Evasion};
 use crate::trajectory::{TrajectoryPoint, write_row};
 
 /// How much a metre past the route's hard end counts against an emergency
@@ -27,6 +28,8 @@ const OPTIONS: usize = 13;
 pub struct EmergencyStop {
     specs: Vec<CandidateSpec>,
     scratch: CandidateBatch,
+    /// The cycle's latest-hit candidate ([`keep_evasion`](Self::keep_evasion)).
+    evasion: Evasion,
 }
 
 /// What a stop is planned from: the cycle's start and the device.
@@ -55,7 +58,29 @@ impl EmergencyStop {
         Self {
             specs: Vec::with_capacity(OPTIONS),
             scratch,
+            evasion: Evasion::with_samples(samples),
         }
+    }
+
+    /// Keeps the latest-hit candidate of a cycle in which every candidate
+    /// failed ([`Evasion::find`], with the cycle's `t0`), for
+    /// [`plan`](Self::plan) to take over a stop that collides sooner.
+    /// Returns whether one was found.
+    pub fn keep_evasion(
+        &mut self,
+        checker: &Checker,
+        set: Checked<'_>,
+        world: &World,
+        hard_end: f64,
+        t0: f64,
+    ) -> bool {
+        self.evasion.find(checker, set, world, hard_end, t0)
+    }
+
+    /// The candidate [`keep_evasion`](Self::keep_evasion) last kept.
+    #[must_use]
+    pub fn evasion(&self) -> &Evasion {
+        &self.evasion
     }
 
     /// A stopping manoeuvre within the device's brake limit `a_b`, written
@@ -77,19 +102,42 @@ impl EmergencyStop {
     /// m, [`PAST_END_WEIGHT`]). Where that stop collides (against the world
     /// the checker was prepared for) and full braking does not, full
     /// braking is taken (`hard_brake`).
+    ///
+    /// Where that stop collides too, the candidate
+    /// [`keep_evasion`](Self::keep_evasion) kept for this cycle (the same
+    /// `t0`) is written instead when it meets its first obstacle later
+    /// ([`Evasion::beats`]); returns whether it was.
     pub fn plan(
         &mut self,
         input: &StopInput<'_>,
         checker: &Checker,
         world: &World,
         out: &mut Vec<TrajectoryPoint>,
-    ) {
+    ) -> bool {
+        let contact = self.stop(input, checker, world, out);
+        let evade = self.evasion.is_for(input.t0) && self.evasion.beats(contact);
+        if evade {
+            out.clone_from(&self.evasion.trajectory);
+        }
+        evade
+    }
+
+    /// The stop of [`plan`](Self::plan) written to `out`; its first contact
+    /// with an obstacle, s after the start (`None` when it meets none, or
+    /// no stop could be written).
+    fn stop(
+        &mut self,
+        input: &StopInput<'_>,
+        checker: &Checker,
+        world: &World,
+        out: &mut Vec<TrajectoryPoint>,
+    ) -> Option<f64> {
         let (cfg, start, mode) = (input.sampling, input.start, input.mode);
         let a = input.limits.brake_limit().max(1e-3);
         self.push_options(input, a);
         let Some((level, c)) = self.least_violating(input, a) else {
             out.clear();
-            return;
+            return None;
         };
         let level_start = FrenetStart {
             s_dd: 0.0,
@@ -103,11 +151,16 @@ impl EmergencyStop {
                 .check_candidate(&self.scratch, world, 0)
                 .contains(Reason::Collision);
             if collides && self.hard_brake(input, checker, world, a, out) {
-                return;
+                return None;
             }
             write_row(&self.scratch, 0, input.t0, out);
+            let n = checker.collision_world().substeps().max(1);
+            checker
+                .first_obstacle_hit(&self.scratch, 0)
+                .map(|j| j as f64 * self.scratch.dt / n as f64)
         } else {
             out.clear();
+            None
         }
     }
 

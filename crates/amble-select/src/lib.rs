@@ -11,6 +11,7 @@
 
 pub mod cost;
 pub mod emergency;
+pub mod evade;
 pub mod select;
 pub mod task;
 pub mod trajectory;
@@ -20,6 +21,7 @@ pub use cost::{
     Ranking, baseline_terms,
 };
 pub use emergency::{EmergencyStop, PAST_END_WEIGHT, StopInput};
+pub use evade::{Checked, Evasion};
 pub use select::{
     Lazy, Prediction, beyond, budgeted_selection, cheapest_feasible, check_one, cost_every,
     mark_all_beyond, mark_beyond,

@@ -148,6 +148,10 @@ pub struct Plan {
     /// that could have been cheaper than the one returned). Always `false`
     /// without a budget.
     pub budget_cut: bool,
+    /// An emergency cycle (every candidate fails a check) whose plan is
+    /// not the stop but the candidate that meets its first obstacle latest
+    /// ([`amble_select::Evasion`]): the stop would have collided sooner.
+    pub evasive: bool,
 }
 
 impl Default for Plan {
@@ -169,6 +173,7 @@ impl Default for Plan {
             fallback: false,
             timing: StageTiming::default(),
             budget_cut: false,
+            evasive: false,
         }
     }
 }

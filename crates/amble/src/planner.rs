@@ -14,7 +14,7 @@ use amble_sampling::{
     TerminalScratch, baseline_terminals_into,
 };
 use amble_select::{
-    CostContext, CostTerms, EmergencyStop, Lazy, PredictionField, Ranking, StopInput,
+    Checked, CostContext, CostTerms, EmergencyStop, Lazy, PredictionField, Ranking, StopInput,
     budgeted_selection, cheapest_feasible, cost_every, mark_all_beyond, task, write_row,
 };
 use amble_world::{StopProfile, Task, World};
@@ -335,6 +335,15 @@ impl Planner {
         self.last_conversion_s = t.elapsed().as_secs_f64();
         self.check(&mut cycle, state, world);
         let mut best = self.select(&mut cycle, state, world);
+        // every candidate failed: keep the one that collides latest, for a
+        // stop that collides sooner (before the fallback refills the batch;
+        // not under a time budget, like the fallback)
+        if best.is_none() && cycle.deadline.is_none() {
+            let set = Checked::new(&self.batch, &self.report, &self.costs);
+            let (end, t0) = (cycle.hard_end, state.t);
+            self.emergency
+                .keep_evasion(&self.checker, set, world, end, t0);
+        }
         // a refinement that leaves nothing feasible must not leave the
         // device in emergency when its regulated set, as sampled, holds a
         // feasible plan (a slower or sideways one): choose among those as
@@ -354,6 +363,7 @@ impl Planner {
             cycle.timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
         }
         self.write_records(&cycle, state, out);
+        out.evasive = false;
         let previous_polish = out.polish.take();
         out.r_ep = None;
         match best {
@@ -377,8 +387,9 @@ impl Planner {
                     hard_end: cycle.hard_end,
                     t0: state.t,
                 };
-                self.emergency
-                    .plan(&input, &self.checker, world, &mut out.trajectory);
+                out.evasive =
+                    self.emergency
+                        .plan(&input, &self.checker, world, &mut out.trajectory);
             }
         }
         cycle.timing.total_us = t_start.elapsed().as_secs_f64() * 1e6;
