@@ -304,6 +304,7 @@ fn state(u: &mut Unstructured<'_>, world: &World, planner: &Planner) -> ArbResul
         frenet,
         desired_speed: number(u, 2.0)?,
         stop_at: None,
+        goal: None,
     })
 }
 

@@ -52,6 +52,7 @@ fn allocations_per_cycle(
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t),
         stop_at: planner.stop_at(&sc.task),
+        goal: planner.goal_window(&sc.task, &sc.world),
     };
     let (mut previous, mut out) = (Plan::default(), Plan::default());
     let mut counts = Vec::new();
@@ -76,6 +77,7 @@ fn allocations_per_cycle(
             frenet: Some(next),
             desired_speed: planner.desired_speed(&sc.task, &next, t),
             stop_at: planner.stop_at(&sc.task),
+            goal: planner.goal_window(&sc.task, &sc.world),
         };
     }
     counts

@@ -173,6 +173,7 @@ proptest! {
                 frenet: Some(report.start),
                 desired_speed: 1.0,
                 stop_at: None,
+                goal: None,
             };
             check_plan(session.planner(), &state, &plan);
             let next = plan.sample_at(m.t + 0.1).expect("a plan");

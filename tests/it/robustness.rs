@@ -67,6 +67,7 @@ fn state(x: f64, y: f64, theta: f64, v: f64, a: f64) -> PlanningState {
         frenet: None,
         desired_speed: 1.0,
         stop_at: None,
+        goal: None,
     }
 }
 

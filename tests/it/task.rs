@@ -200,6 +200,17 @@ fn drive_points(
     task: &Task,
     steps: usize,
 ) -> (Vec<amble::Plan>, Vec<amble::TrajectoryPoint>) {
+    drive_points_with(planner, world, task, steps, true)
+}
+
+/// [`drive_points`], with the goal's window in each state or without it.
+fn drive_points_with(
+    planner: &mut Planner,
+    world: &World,
+    task: &Task,
+    steps: usize,
+    goal_window: bool,
+) -> (Vec<amble::Plan>, Vec<amble::TrajectoryPoint>) {
     let mut p = planner
         .initial_point(&task.initial, task.t0, world)
         .expect("start on the path");
@@ -214,6 +225,9 @@ fn drive_points(
             frenet: Some(p),
             desired_speed: planner.desired_speed(task, &p, t),
             stop_at: planner.stop_at(task),
+            goal: goal_window
+                .then(|| planner.goal_window(task, world))
+                .flatten(),
         };
         let plan = planner.plan(&state, world, prev.as_ref()).expect("plans");
         p = plan.sample_at(t + 0.1).expect("a plan covers one step");
@@ -503,4 +517,53 @@ fn a_continued_start_up_ramp_starts_a_car_as_promptly_as_the_baseline() {
         restarted > 1.2 * b,
         "restarting the onset: {restarted} s, baseline {b} s (the switch no longer matters?)"
     );
+}
+
+/// A walker that starts 1 m off the centre line of an 8 m plaza, with
+/// nothing in the way, and a 0.5 m goal circle on the centre line: the
+/// nominal motion keeps its lateral offset in free space, so without the
+/// goal's window in the cost (`PlanningState::goal`) the proposed walker
+/// passed the circle 0.87 m to its side and stood at the plaza's end. It
+/// now turns into the goal. (The baseline's lattice from this start keeps
+/// its offset too and still misses; not asserted.)
+#[test]
+fn the_proposed_walker_turns_into_a_small_goal_off_its_line() {
+    let text = r#"
+name = "off_centre_goal"
+dt = 0.1
+time_limit = 40.0
+
+[path]
+centre = [[0, 0], [20, 0]]
+width = 8.0
+
+[start]
+s = 2.0
+d = 1.0
+speed = 0.0
+
+[goal]
+s = 17.0
+radius = 0.5
+"#;
+    let sc = amble::scenario::from_walkway_str(text, "off_centre_goal.toml").expect("loads");
+    let r = run(&sc, Method::Proposed, &SimConfig::default());
+    let o = &r.metrics.outcome;
+    assert!(o.goal_reached && !o.collision, "{o:?}");
+    // without the window the same walker passes the circle by
+    let mut planner = Planner::new(
+        PlannerConfig::for_method(Method::Proposed),
+        default_device(&sc),
+    )
+    .unwrap();
+    let (_, points) = drive_points_with(&mut planner, &sc.world, &sc.task, 250, false);
+    let at_goal = points
+        .iter()
+        .find(|p| p.s >= 17.0)
+        .expect("it gets to the goal's arc length");
+    assert!(at_goal.d > 0.5, "crosses s = 17 m at d = {}", at_goal.d);
+    let reached = points
+        .iter()
+        .any(|p| sc.task.goal.is_reached(&p.cartesian(), p.s, p.t));
+    assert!(!reached, "reached the goal without the window");
 }

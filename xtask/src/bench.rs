@@ -221,6 +221,7 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t),
         stop_at: planner.stop_at(&sc.task),
+        goal: planner.goal_window(&sc.task, &sc.world),
     };
     let mut previous: Option<Plan> = None;
     let mut cases = Vec::new();
@@ -252,6 +253,7 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
             frenet: Some(next),
             desired_speed: planner.desired_speed(&sc.task, &next, t),
             stop_at: planner.stop_at(&sc.task),
+            goal: planner.goal_window(&sc.task, &sc.world),
         };
         previous = Some(plan);
     }
@@ -278,6 +280,7 @@ fn record_walker(sc: &Scenario, method: Method, max_steps: usize) -> Result<Vec<
             frenet: Some(p),
             desired_speed: planner.desired_speed(&sc.task, &p, t),
             stop_at: planner.stop_at(&sc.task),
+            goal: planner.goal_window(&sc.task, &sc.world),
         };
         if planner.clearance(&sc.world, &p, t) <= 0.0
             || sc.task.goal.is_reached(&state.cartesian, p.s, t)

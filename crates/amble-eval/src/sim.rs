@@ -217,6 +217,7 @@ pub fn run(
                 frenet: Some(state),
                 desired_speed: planner.desired_speed(task, &state, t),
                 stop_at: planner.stop_at(task),
+                goal: planner.goal_window(task, world),
             };
             let started = Instant::now();
             let previous = if since_plan == usize::MAX {

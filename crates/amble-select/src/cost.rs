@@ -4,6 +4,8 @@
 use amble_sampling::CandidateBatch;
 use amble_world::{StopProfile, World};
 
+use crate::task::GoalWindow;
+
 /// The peer's cost weights (Frenetix default configuration).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -72,8 +74,51 @@ pub struct CostTerms {
     pub momentum: f64,
     /// λ_ep R_ep.
     pub endpoint_regulation: f64,
+    /// Passing the destination by ([`goal_miss`]).
+    pub goal_miss: f64,
     /// Sum.
     pub total: f64,
+}
+
+/// The cost of a plan that passes a region goal by: `GOAL_MISS_COST·(1 +
+/// miss)`, `miss` in metres outside the goal's lateral window
+/// ([`goal_miss`]). Far above any other term of either method (their
+/// totals are of order 1–10 on the bundled scenarios), so that a plan
+/// into the destination is preferred whenever one passes the checks, and
+/// among plans that all miss, the one that misses least.
+pub const GOAL_MISS_COST: f64 = 100.0;
+
+/// How far candidate `c` passes the goal `window` by, m: where its `s`
+/// first reaches `window.s` (interpolated between samples), the distance
+/// of its `d` outside `[d_lo + m, d_hi − m]`, `m = min(0.1, width/4)` a
+/// small inset so that a plan does not aim at the goal's edge; a
+/// candidate that ends short of `window.s` is judged by its last `d`. Only
+/// once the cycle's start (the candidate's first sample, the same for every
+/// candidate) is within `approach` of `window.s`, and short of it: 0
+/// otherwise, for every candidate alike, so that no candidate escapes the
+/// cost by slowing down short of the goal off to its side (a cost that
+/// depended on how far each candidate gets would reward dawdling).
+#[must_use]
+pub fn goal_miss(batch: &CandidateBatch, c: usize, window: &GoalWindow, approach: f64) -> f64 {
+    let row = batch.row(c);
+    let (s, d) = (&batch.s[row.clone()], &batch.d[row]);
+    let (Some(&s0), Some(&d1)) = (s.first(), d.last()) else {
+        return 0.0;
+    };
+    if s0 >= window.s || window.s - s0 > approach {
+        return 0.0;
+    }
+    let d_cross = match s.iter().position(|&v| v >= window.s) {
+        Some(k) => {
+            let w = (s[k] - s[k - 1]).max(1e-12);
+            let f = ((window.s - s[k - 1]) / w).clamp(0.0, 1.0);
+            d[k - 1] + f * (d[k] - d[k - 1])
+        }
+        None => d1,
+    };
+    let inset = (0.25 * (window.d_hi - window.d_lo)).clamp(0.0, 0.1);
+    let miss = (window.d_lo + inset - d_cross).max(d_cross - window.d_hi + inset);
+    if miss.is_nan() { 0.0 } else { miss.max(0.0) }
 }
 
 /// The peer's cost terms of candidate `c` (Frenetix `CostFunctions`):
@@ -267,6 +312,9 @@ pub struct CostContext<'a> {
     pub weights: &'a CostWeights,
     /// What the method adds.
     pub ranking: Ranking<'a>,
+    /// The destination's lateral window: a plan that passes it by costs
+    /// [`GOAL_MISS_COST`] more (both methods).
+    pub goal: Option<GoalWindow>,
 }
 
 impl CostContext<'_> {
@@ -293,6 +341,16 @@ impl CostContext<'_> {
                 terms.total += terms.endpoint_regulation;
             }
             Ranking::Peer => {}
+        }
+        if let Some(window) = &self.goal {
+            // the approach: what the desired speed covers over the horizon
+            let horizon = batch.samples.saturating_sub(1) as f64 * batch.dt;
+            let approach = (self.desired_speed * horizon).max(1.0);
+            let miss = goal_miss(batch, i, window, approach);
+            if miss > 0.0 {
+                terms.goal_miss = GOAL_MISS_COST * (1.0 + miss);
+                terms.total += terms.goal_miss;
+            }
         }
         terms
     }
@@ -388,6 +446,7 @@ mod tests {
             stop: None,
             weights: &w,
             ranking,
+            goal: None,
         };
         assert_eq!(ctx(Ranking::Peer).terms(&b, 0, 0.7), peer);
         // the refined objective replaces the peer's sum, the prediction stays
@@ -513,6 +572,7 @@ mod tests {
             stop: None,
             weights: &w,
             ranking: Ranking::Peer,
+            goal: None,
         };
         let report = |reasons: amble_feasibility::ReasonSet| amble_feasibility::FeasibilityReport {
             per_candidate: vec![reasons],
@@ -544,5 +604,82 @@ mod tests {
         let best = crate::cost_every(&b, &ctx, Some((&field, radius)), None, &mut costs);
         assert_eq!(best, None);
         assert_eq!(costs[0], full);
+    }
+
+    /// A straight candidate at `d` along `y = d` from `s0`, 31 samples at
+    /// 1 m/s.
+    fn along(s0: f64, d: f64) -> CandidateBatch {
+        let mut b = CandidateBatch {
+            dt: 0.1,
+            ..CandidateBatch::default()
+        };
+        b.resize(1, 31);
+        b.meta.push(CandidateMeta {
+            t_end: 3.0,
+            s_end: s0 + 3.0,
+            s_d_end: 1.0,
+            s_dd_end: 0.0,
+            d_end: d,
+            valid_samples: 31,
+            index: [0; 3],
+        });
+        for k in 0..31 {
+            b.s[k] = s0 + 0.1 * k as f64;
+            b.s_d[k] = 1.0;
+            b.d[k] = d;
+        }
+        b
+    }
+
+    /// The miss is measured where the candidate crosses the goal's arc
+    /// length (or at its end, short of it) once the start is within the
+    /// approach, outside the window shrunk by the inset; nothing before the
+    /// approach or past the goal; and the cost context adds
+    /// `GOAL_MISS_COST·(1 + miss)` to the total.
+    #[test]
+    fn a_plan_that_passes_the_goal_by_costs_more() {
+        let window = GoalWindow {
+            s: 58.0,
+            d_lo: -0.6,
+            d_hi: 0.6,
+        };
+        // crossing at d = 0.84: 0.84 − (0.6 − 0.1)
+        assert_relative_eq!(
+            goal_miss(&along(56.0, 0.84), 0, &window, 3.0),
+            0.34,
+            epsilon = 1e-12
+        );
+        // inside the inset window, or on the other side
+        assert!(goal_miss(&along(56.0, 0.4), 0, &window, 3.0).abs() < 1e-15);
+        assert_relative_eq!(
+            goal_miss(&along(56.0, -0.9), 0, &window, 3.0),
+            0.4,
+            epsilon = 1e-12
+        );
+        // ending short of the goal within the approach: judged at its end,
+        // whatever its speed (a plan cannot escape by dawdling)
+        let mut slow = along(54.5, 0.84);
+        for k in 0..31 {
+            slow.s[k] = 54.5 + 0.01 * k as f64;
+        }
+        assert_relative_eq!(goal_miss(&slow, 0, &window, 3.6), 0.34, epsilon = 1e-12);
+        // the start farther than the approach, or past the goal
+        assert!(goal_miss(&along(50.0, 0.84), 0, &window, 3.0).abs() < 1e-15);
+        assert!(goal_miss(&along(58.5, 0.84), 0, &window, 3.0).abs() < 1e-15);
+        // the context adds it (desired speed 1 m/s over the 3 s horizon)
+        let w = CostWeights::default();
+        let ctx = |goal| CostContext {
+            desired_speed: 1.0,
+            stop: None,
+            weights: &w,
+            ranking: Ranking::Peer,
+            goal,
+        };
+        let b = along(56.0, 0.84);
+        let plain = ctx(None).terms(&b, 0, 0.0);
+        let with = ctx(Some(window)).terms(&b, 0, 0.0);
+        assert!(plain.goal_miss.abs() < 1e-15);
+        assert_relative_eq!(with.goal_miss, GOAL_MISS_COST * 1.34, epsilon = 1e-9);
+        assert_relative_eq!(with.total, plain.total + with.goal_miss, epsilon = 1e-9);
     }
 }

@@ -17,8 +17,8 @@ pub mod task;
 pub mod trajectory;
 
 pub use cost::{
-    CostContext, CostTerms, CostWeights, PREDICTION_CUTOFF, PredictionConfig, PredictionField,
-    Ranking, baseline_terms,
+    CostContext, CostTerms, CostWeights, GOAL_MISS_COST, PREDICTION_CUTOFF, PredictionConfig,
+    PredictionField, Ranking, baseline_terms,
 };
 pub use emergency::{EmergencyStop, PAST_END_WEIGHT, StopInput};
 pub use evade::{Checked, Evasion};
@@ -26,5 +26,5 @@ pub use select::{
     Lazy, Prediction, beyond, budgeted_selection, cheapest_feasible, check_one, cost_every,
     mark_all_beyond, mark_beyond,
 };
-pub use task::{DesiredSpeedRule, TaskConfig};
+pub use task::{DesiredSpeedRule, GoalWindow, TaskConfig};
 pub use trajectory::{TrajectoryPoint, sample_at, write_row};

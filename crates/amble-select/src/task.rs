@@ -144,6 +144,73 @@ pub fn stop_at(task: &Task) -> Option<f64> {
     task.goal.asks_for_stop().then_some(task.goal.s_goal)
 }
 
+/// Where a region goal lies across the path: the lateral interval
+/// `[d_lo, d_hi]` of its shapes along the normal at the arc length `s` of
+/// its centre ([`goal_window`]). A plan that passes `s` outside it passes
+/// the destination by ([`crate::CostContext::goal`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalWindow {
+    /// Arc length of the goal's centre on the reference path, m.
+    pub s: f64,
+    /// Lowest lateral offset inside the goal there, m.
+    pub d_lo: f64,
+    /// Highest lateral offset inside the goal there, m.
+    pub d_hi: f64,
+}
+
+/// Step of the lateral scan of [`goal_window`], m.
+const GOAL_SCAN_STEP: f64 = 0.05;
+
+/// The [`GoalWindow`] of a region goal with shapes: the points
+/// `r(s_goal) + d·n(s_goal)` for `d` in steps of 5 cm across the corridor
+/// (and 1 m beyond each bound) are tested against the goal's shapes, and
+/// the run of points inside that lies nearest to the reference (`d = 0`)
+/// gives `[d_lo, d_hi]`. `None` for a survival goal, a goal without shapes
+/// (any position past `s_goal`), a `s_goal` off the path, or shapes that
+/// the normal at `s_goal` does not cross.
+#[must_use]
+pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
+    let goal = &task.goal;
+    let s = goal.s_goal;
+    if goal.kind != GoalKind::Region
+        || goal.shapes.is_empty()
+        || !s.is_finite()
+        || s < 0.0
+        || s > world.reference.length()
+    {
+        return None;
+    }
+    let (right, left) = world.corridor.bounds(s);
+    let (lo, hi) = (right.min(0.0) - 1.0, left.max(0.0) + 1.0);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    let steps = ((hi - lo) / GOAL_SCAN_STEP).ceil().min(1e5) as usize;
+    let inside = |k: usize| {
+        let d = lo + k as f64 * GOAL_SCAN_STEP;
+        let p = world.reference.point(s, d);
+        goal.shapes.iter().any(|sh| sh.contains(p))
+    };
+    // the inside point nearest to d = 0, then its run both ways
+    let nearest = (0..=steps).filter(|&k| inside(k)).min_by(|&a, &b| {
+        let da = (lo + a as f64 * GOAL_SCAN_STEP).abs();
+        let db = (lo + b as f64 * GOAL_SCAN_STEP).abs();
+        da.total_cmp(&db)
+    })?;
+    let (mut a, mut b) = (nearest, nearest);
+    while a > 0 && inside(a - 1) {
+        a -= 1;
+    }
+    while b < steps && inside(b + 1) {
+        b += 1;
+    }
+    Some(GoalWindow {
+        s,
+        d_lo: lo + a as f64 * GOAL_SCAN_STEP,
+        d_hi: lo + b as f64 * GOAL_SCAN_STEP,
+    })
+}
+
 /// The route's hard end: the largest arc length the device's reference
 /// point may reach, so that its front (plus the safety margin) stays on the
 /// mapped walkway or road, `s_end − front − margin`.
@@ -307,5 +374,53 @@ mod tests {
         let at_end = stop_profile(&cfg, &walker, Some(150.0), end, 95.0, 1.4, 3.0).unwrap();
         assert!((at_end.s_stop - end).abs() < 1e-12);
         assert!(stop_profile(&cfg, &walker, None, end, 10.0, 1.4, 3.0).is_none());
+    }
+
+    /// The goal window of a circle is the chord of the normal through its
+    /// centre's arc length (to the scan step), of an offset rectangle its
+    /// offset span; none for a survival goal, a goal without shapes, or
+    /// shapes the normal does not cross.
+    #[test]
+    fn the_goal_window_is_where_the_normal_crosses_the_goal() {
+        let world = World {
+            name: "w".into(),
+            reference: amble_path::ReferencePath::from_polyline(&[[0.0, 0.0], [100.0, 0.0]])
+                .unwrap(),
+            corridor: Corridor::constant(-4.0, 4.0).unwrap(),
+            obstacles: Vec::new(),
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        };
+        let with = |shapes: Vec<amble_world::Shape>, s_goal: f64| {
+            let mut tk = task(GoalKind::Region, s_goal, None, 1.0);
+            tk.goal.shapes = shapes;
+            tk
+        };
+        let circle = amble_world::Shape::Circle {
+            radius: 0.6,
+            center: [58.0, 0.0],
+        };
+        let w = goal_window(&with(vec![circle.clone()], 58.0), &world).expect("a window");
+        assert!((w.s - 58.0).abs() < 1e-12);
+        assert!((w.d_lo + 0.6).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        assert!((w.d_hi - 0.6).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        // a lane to the left of the path: 1.5 to 4.5 m, beyond the corridor
+        let lane = amble_world::Shape::Rectangle {
+            length: 20.0,
+            width: 3.0,
+            center: [50.0, 3.0],
+            orientation: 0.0,
+        };
+        let w = goal_window(&with(vec![lane], 50.0), &world).expect("a window");
+        assert!((w.d_lo - 1.5).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        assert!((w.d_hi - 4.5).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        // none: no shapes, a survival goal, a goal off the normal, off the path
+        assert!(goal_window(&with(vec![], 58.0), &world).is_none());
+        let mut survival = with(vec![circle.clone()], 58.0);
+        survival.goal.kind = GoalKind::Survival;
+        assert!(goal_window(&survival, &world).is_none());
+        assert!(goal_window(&with(vec![circle.clone()], 40.0), &world).is_none());
+        assert!(goal_window(&with(vec![circle], 140.0), &world).is_none());
     }
 }

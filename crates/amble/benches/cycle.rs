@@ -52,6 +52,7 @@ fn setup(
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t0),
         stop_at: planner.stop_at(&sc.task),
+        goal: planner.goal_window(&sc.task, &sc.world),
     };
     let plan = planner.plan(&first, &sc.world, None).expect("first cycle");
     let t1 = t0 + planner.config().sampling.dt;
@@ -63,6 +64,7 @@ fn setup(
         frenet: Some(p1),
         desired_speed: planner.desired_speed(&sc.task, &p1, t1),
         stop_at: planner.stop_at(&sc.task),
+        goal: planner.goal_window(&sc.task, &sc.world),
     };
     let check = planner.plan(&state, &sc.world, Some(&plan)).expect("cycle");
     eprintln!(

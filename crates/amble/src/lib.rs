@@ -41,7 +41,7 @@
 //!     amble::device::bundled_walker())?;
 //! let start = planner.initial_point(&scenario.task.initial, scenario.task.t0, &scenario.world)?;
 //! let state = PlanningState { t: scenario.task.t0, cartesian: start.cartesian(),
-//!     frenet: Some(start), desired_speed: 1.0, stop_at: None };
+//!     frenet: Some(start), desired_speed: 1.0, stop_at: None, goal: None };
 //! let plan = planner.plan(&state, &scenario.world, None)?;
 //! assert_eq!(plan.status, PlanStatus::Ok);
 //! # }

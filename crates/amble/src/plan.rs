@@ -24,6 +24,10 @@ pub struct PlanningState {
     /// the planner stops before the end of the mapped route
     /// ([`crate::task::hard_end`]).
     pub stop_at: Option<f64>,
+    /// Where the destination lies across the path
+    /// ([`Planner::goal_window`](crate::Planner::goal_window)): a plan that
+    /// passes it by costs more. `None`: no such preference.
+    pub goal: Option<amble_select::GoalWindow>,
 }
 
 /// The outcome of a cycle.

@@ -249,6 +249,13 @@ impl Planner {
         task::stop_at(task)
     }
 
+    /// Where `task`'s destination lies across `world`'s path
+    /// ([`PlanningState::goal`], [`task::goal_window`]).
+    #[must_use]
+    pub fn goal_window(&self, task: &Task, world: &World) -> Option<task::GoalWindow> {
+        task::goal_window(task, world)
+    }
+
     /// Footprint–obstacle distance at a state and the obstacle that sets
     /// it ([`amble_feasibility::nearest_obstacle`]; the obstacle touched
     /// at a collision).
@@ -704,6 +711,7 @@ impl Planner {
             stop: cycle.stop.as_ref(),
             weights: &cfg.cost,
             ranking,
+            goal: state.goal,
         };
         // under a budget: the cost without the prediction term, a lower
         // bound of the total (`budgeted_selection` adds the term)
@@ -793,6 +801,7 @@ impl Planner {
                 lambda_ep: cfg.regulation.lambda_ep,
                 r_ep: &self.r_ep,
             },
+            goal: state.goal,
         };
         let field = (&self.prediction, self.device.bounding_radius());
         cost_every(
@@ -1032,6 +1041,7 @@ mod tests {
             frenet: None,
             desired_speed: 1.0,
             stop_at: None,
+            goal: None,
         }
     }
 

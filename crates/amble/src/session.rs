@@ -394,6 +394,7 @@ impl Session {
             frenet: continued.then_some(start),
             desired_speed: self.planner.desired_speed(&task, &start, m.t),
             stop_at: self.planner.stop_at(&task),
+            goal: self.planner.goal_window(&task, world),
         };
         let previous = continued.then_some(&self.current);
         if let Err(e) = self
