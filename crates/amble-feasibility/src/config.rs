@@ -49,6 +49,22 @@ impl Default for Checks {
 }
 
 impl Checks {
+    /// Exactly the checks of `set` switched on (the inverse of
+    /// [`enabled`](Self::enabled)).
+    #[must_use]
+    pub fn from_set(set: ReasonSet) -> Self {
+        Self {
+            velocity: set.contains(Reason::Velocity),
+            acceleration: set.contains(Reason::Acceleration),
+            jerk: set.contains(Reason::Jerk),
+            curvature: set.contains(Reason::Curvature),
+            yaw_rate: set.contains(Reason::YawRate),
+            curvature_rate: set.contains(Reason::CurvatureRate),
+            lateral_acceleration: set.contains(Reason::LateralAcceleration),
+            collision: set.contains(Reason::Collision),
+        }
+    }
+
     /// The switched-on checks as a set.
     #[must_use]
     pub fn enabled(&self) -> ReasonSet {

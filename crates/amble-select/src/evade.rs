@@ -216,16 +216,7 @@ mod tests {
         amble_sampling::to_cartesian(&mut batch, &world.reference);
         // only the collision check, so that every candidate fails it alone
         let config = FeasibilityConfig {
-            checks: amble_feasibility::Checks {
-                velocity: false,
-                acceleration: false,
-                jerk: false,
-                curvature: false,
-                yaw_rate: false,
-                curvature_rate: false,
-                lateral_acceleration: false,
-                collision: true,
-            },
+            checks: amble_feasibility::Checks::from_set(ReasonSet::only(Reason::Collision)),
             ..FeasibilityConfig::default()
         };
         let mut checker = Checker::new(config, &device).unwrap();

@@ -3,7 +3,9 @@
 //! equals brute force: every obstacle part through the exact test, with no
 //! grid and no region.
 
-use amble_feasibility::{Checker, CollisionWorld, FeasibilityConfig, FeasibilityReport, Reason};
+use amble_feasibility::{
+    Checker, CollisionWorld, FeasibilityConfig, FeasibilityReport, Reason, ReasonSet,
+};
 use amble_sampling::{CandidateBatch, CandidateMeta, Grid};
 use amble_world::{Motion, Obstacle, ObstacleKind, Pose, Shape, TimedPose};
 use proptest::prelude::*;
@@ -152,16 +154,7 @@ proptest! {
             collision_substeps: substeps,
             ..FeasibilityConfig::default()
         };
-        config.checks = amble_feasibility::Checks {
-            velocity: false,
-            acceleration: false,
-            jerk: false,
-            curvature: false,
-            yaw_rate: false,
-            curvature_rate: false,
-            lateral_acceleration: false,
-            collision: true,
-        };
+        config.checks = amble_feasibility::Checks::from_set(ReasonSet::only(Reason::Collision));
         let t0 = 100.5;
         let mut checker = Checker::new(config, &device()).unwrap();
         let mut report = FeasibilityReport::default();

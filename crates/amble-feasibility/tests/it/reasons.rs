@@ -359,3 +359,12 @@ fn the_first_obstacle_hit_is_where_the_footprint_reaches_the_obstacle() {
     // past the batch there is nothing
     assert_eq!(checker.first_obstacle_hit(&b, 1), None);
 }
+
+/// `Checks::from_set` is the inverse of `Checks::enabled`, over every set.
+#[test]
+fn checks_from_a_set_enable_exactly_that_set() {
+    for bits in 0..=u8::MAX {
+        let set = ReasonSet::from_bits(bits);
+        assert_eq!(amble_feasibility::Checks::from_set(set).enabled(), set);
+    }
+}
