@@ -215,13 +215,14 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
     let dt = planner.config().sampling.dt;
     let mut t = sc.task.t0;
     let p0 = planner.initial_point(&sc.task.initial, t, &sc.world)?;
+    let goal = planner.goal_window(&sc.task, &sc.world);
     let mut state = PlanningState {
         t,
         cartesian: p0.cartesian(),
         frenet: Some(p0),
         desired_speed: planner.desired_speed(&sc.task, &p0, t),
         stop_at: planner.stop_at(&sc.task),
-        goal: planner.goal_window(&sc.task, &sc.world),
+        goal,
     };
     let mut previous: Option<Plan> = None;
     let mut cases = Vec::new();
@@ -253,7 +254,7 @@ fn record(sc: &Scenario, method: Method) -> Result<Vec<Case>> {
             frenet: Some(next),
             desired_speed: planner.desired_speed(&sc.task, &next, t),
             stop_at: planner.stop_at(&sc.task),
-            goal: planner.goal_window(&sc.task, &sc.world),
+            goal,
         };
         previous = Some(plan);
     }
@@ -271,6 +272,7 @@ fn record_walker(sc: &Scenario, method: Method, max_steps: usize) -> Result<Vec<
     let dt = planner.config().sampling.dt;
     let mut t = sc.task.t0;
     let mut p = planner.initial_point(&sc.task.initial, t, &sc.world)?;
+    let goal = planner.goal_window(&sc.task, &sc.world);
     let mut previous: Option<Plan> = None;
     let mut cases = Vec::new();
     for step in 0..max_steps {
@@ -280,7 +282,7 @@ fn record_walker(sc: &Scenario, method: Method, max_steps: usize) -> Result<Vec<
             frenet: Some(p),
             desired_speed: planner.desired_speed(&sc.task, &p, t),
             stop_at: planner.stop_at(&sc.task),
-            goal: planner.goal_window(&sc.task, &sc.world),
+            goal,
         };
         if planner.clearance(&sc.world, &p, t) <= 0.0
             || sc.task.goal.is_reached(&state.cartesian, p.s, t)

@@ -184,6 +184,8 @@ pub fn run(
     let mut since_plan = usize::MAX;
     let mut stop = StopReason::TimeLimit;
     let mut gaps = ConsistencyAcc::default();
+    // the task and the world are fixed over the run
+    let goal = planner.goal_window(task, world);
     for step in 0..=total_steps {
         let t = task.t0 + step as f64 * dt;
         let nearest = planner.nearest_obstacle(world, &state, t);
@@ -217,7 +219,7 @@ pub fn run(
                 frenet: Some(state),
                 desired_speed: planner.desired_speed(task, &state, t),
                 stop_at: planner.stop_at(task),
-                goal: planner.goal_window(task, world),
+                goal,
             };
             let started = Instant::now();
             let previous = if since_plan == usize::MAX {

@@ -432,18 +432,25 @@ impl Checker {
 
     /// Obstacle check at every collision instant of candidate `c`.
     fn hits_obstacle(&self, b: &CandidateBatch, c: usize) -> bool {
-        self.first_obstacle_hit(b, c).is_some()
+        self.first_hit_instant(b, c).is_some()
     }
 
-    /// The first collision instant `j` (time `j·dt/n` after the batch's
-    /// start, `n` the sub-steps) at which candidate `c` of the batch last
-    /// [`prepare`](Self::prepare)d meets an obstacle, `None` if it meets
-    /// none (the corridor is not looked at).
+    /// When candidate `c` of the batch last [`prepare`](Self::prepare)d
+    /// first meets an obstacle: the first collision instant `j`, as the
+    /// time `j·dt/n` after the batch's start (s; `n` the sub-steps), `None`
+    /// if it meets none (the corridor is not looked at).
     #[must_use]
-    pub fn first_obstacle_hit(&self, b: &CandidateBatch, c: usize) -> Option<usize> {
+    pub fn first_contact(&self, b: &CandidateBatch, c: usize) -> Option<f64> {
         if c >= b.len() || b.samples == 0 {
             return None;
         }
+        let n = self.collision.substeps().max(1);
+        self.first_hit_instant(b, c)
+            .map(|j| j as f64 * b.dt / n as f64)
+    }
+
+    /// The first collision instant of candidate `c` ([`first_contact`](Self::first_contact)).
+    fn first_hit_instant(&self, b: &CandidateBatch, c: usize) -> Option<usize> {
         let n = self.collision.substeps();
         let row = b.row(c);
         let instants = (b.samples - 1) * n + 1;

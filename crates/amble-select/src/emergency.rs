@@ -77,12 +77,6 @@ impl EmergencyStop {
         self.evasion.find(checker, set, world, hard_end, t0)
     }
 
-    /// The candidate [`keep_evasion`](Self::keep_evasion) last kept.
-    #[must_use]
-    pub fn evasion(&self) -> &Evasion {
-        &self.evasion
-    }
-
     /// A stopping manoeuvre within the device's brake limit `a_b`, written
     /// to `out`: velocity keeping to `ṡ = 0` over `T = max(2ṡ0/a_b, t_min)`
     /// (peak deceleration 0.75 a_b), or, if that exceeds the horizon H, to
@@ -154,10 +148,7 @@ impl EmergencyStop {
                 return None;
             }
             write_row(&self.scratch, 0, input.t0, out);
-            let n = checker.collision_world().substeps().max(1);
-            checker
-                .first_obstacle_hit(&self.scratch, 0)
-                .map(|j| j as f64 * self.scratch.dt / n as f64)
+            checker.first_contact(&self.scratch, 0)
         } else {
             out.clear();
             None

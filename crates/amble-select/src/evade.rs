@@ -102,7 +102,7 @@ impl Evasion {
         } = set;
         // an unchecked candidate's set is empty, never collision alone
         let only_collision = ReasonSet::only(Reason::Collision);
-        let mut best: Option<(usize, f64, usize)> = None;
+        let mut best: Option<(f64, f64, usize)> = None;
         for c in 0..batch.len().min(report.per_candidate.len()) {
             if report.per_candidate[c] != only_collision
                 || beyond(batch, c, hard_end)
@@ -110,12 +110,14 @@ impl Evasion {
             {
                 continue;
             }
-            let Some(hit) = checker.first_obstacle_hit(batch, c) else {
+            let Some(hit) = checker.first_contact(batch, c) else {
                 continue;
             };
             let cost = costs.get(c).map_or(f64::INFINITY, |t| t.total);
             let cost = if cost.is_nan() { f64::INFINITY } else { cost };
-            let better = best.is_none_or(|(h, k, _)| hit > h || (hit == h && cost < k));
+            // later contact first, then the cheaper
+            let better =
+                best.is_none_or(|(h, k, _)| hit.total_cmp(&h).then(k.total_cmp(&cost)).is_gt());
             if better {
                 best = Some((hit, cost, c));
             }
@@ -123,8 +125,7 @@ impl Evasion {
         let Some((hit, _, c)) = best else {
             return false;
         };
-        let n = checker.collision_world().substeps().max(1);
-        self.first_contact = Some(hit as f64 * batch.dt / n as f64);
+        self.first_contact = Some(hit);
         self.candidate = Some(c);
         write_row(batch, c, t0, &mut self.trajectory);
         true
@@ -242,8 +243,7 @@ mod tests {
         assert!(found);
         // the slower one, not the swerve out of the corridor
         assert_eq!(ev.candidate, Some(1));
-        let n = checker.collision_world().substeps() as f64;
-        let hit = |c| checker.first_obstacle_hit(&batch, c).unwrap() as f64 * batch.dt / n;
+        let hit = |c| checker.first_contact(&batch, c).unwrap();
         assert!(hit(1) > hit(0), "{} vs {}", hit(1), hit(0));
         assert_eq!(ev.first_contact, Some(hit(1)));
         // its samples, from the plan's start time

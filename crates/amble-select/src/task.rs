@@ -186,9 +186,9 @@ pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
         return None;
     }
     let steps = ((hi - lo) / GOAL_SCAN_STEP).ceil().min(1e5) as usize;
+    let at = world.reference.eval(s);
     let inside = |k: usize| {
-        let d = lo + k as f64 * GOAL_SCAN_STEP;
-        let p = world.reference.point(s, d);
+        let p = at.offset(lo + k as f64 * GOAL_SCAN_STEP);
         goal.shapes.iter().any(|sh| sh.contains(p))
     };
     // the inside point nearest to d = 0, then its run both ways

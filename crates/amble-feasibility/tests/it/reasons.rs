@@ -329,25 +329,24 @@ fn the_present_state_fails_no_kinematic_check() {
     assert_eq!(reasons(&b, &w), ReasonSet::only(Reason::Collision));
 }
 
-/// `first_obstacle_hit` is the first sub-step instant whose pose meets an
-/// obstacle: a disc ahead on the path is met when the footprint's front
-/// reaches it, and a clear path meets nothing.
+/// `first_contact` is the time of the first sub-step instant whose pose
+/// meets an obstacle: a disc ahead on the path is met when the footprint's
+/// front reaches it, and a clear path meets nothing.
 #[test]
-fn the_first_obstacle_hit_is_where_the_footprint_reaches_the_obstacle() {
+fn the_first_contact_is_where_the_footprint_reaches_the_obstacle() {
     let dev = device();
     let b = straight(1.0, 0.0);
     let mut checker = Checker::new(FeasibilityConfig::default(), &dev).unwrap();
     let w = world(vec![]);
     checker.prepare(&b, &w, 0.0);
-    assert_eq!(checker.first_obstacle_hit(&b, 0), None);
+    assert_eq!(checker.first_contact(&b, 0), None);
     let x_obstacle = 2.0;
     let w = world(vec![fixed(circle(0.3), x_obstacle, 0.0)]);
     checker.prepare(&b, &w, 0.0);
-    let j = checker
-        .first_obstacle_hit(&b, 0)
+    let t = checker
+        .first_contact(&b, 0)
         .expect("the disc is on the path");
     let n = checker.collision_world().substeps();
-    let t = j as f64 * b.dt / n as f64;
     // the device moves at 1 m/s: contact when its front plus the margin
     // reaches the disc's edge, within one sub-step
     let reach = HALF_L + checker.footprint().margin();
@@ -357,7 +356,7 @@ fn the_first_obstacle_hit_is_where_the_footprint_reaches_the_obstacle() {
         "contact at {t} s, expected {expected} s"
     );
     // past the batch there is nothing
-    assert_eq!(checker.first_obstacle_hit(&b, 1), None);
+    assert_eq!(checker.first_contact(&b, 1), None);
 }
 
 /// `Checks::from_set` is the inverse of `Checks::enabled`, over every set.
