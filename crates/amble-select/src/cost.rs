@@ -82,7 +82,8 @@ pub struct CostTerms {
 
 /// The cost of a plan that passes a region goal by: `GOAL_MISS_COST·(1 +
 /// miss)`, `miss` in metres outside the goal's lateral window
-/// ([`goal_miss`]). Far above any other term of either method (their
+/// ([`goal_miss`]) or away from the goal through its time window
+/// ([`deadline_miss`]). Far above any other term of either method (their
 /// totals are of order 1–10 on the bundled scenarios), so that a plan
 /// into the destination is preferred whenever one passes the checks, and
 /// among plans that all miss, the one that misses least.
@@ -119,6 +120,51 @@ pub fn goal_miss(batch: &CandidateBatch, c: usize, window: &GoalWindow, approach
     let inset = (0.25 * (window.d_hi - window.d_lo)).clamp(0.0, 0.1);
     let miss = (window.d_lo + inset - d_cross).max(d_cross - window.d_hi + inset);
     if miss.is_nan() { 0.0 } else { miss.max(0.0) }
+}
+
+/// How far candidate `c` stays from the goal through its time window, m,
+/// when the window closes within the candidate's samples: over the samples
+/// `k` with `t0 + k·dt` in the window, the least of `(entry − s_k)⁺ + (s_k
+/// − exit)⁺ + δ(d_k)`, `δ` the distance of `d_k` outside the lateral
+/// window `[d_lo + m, d_hi − m]` of [`goal_miss`] (the window across the
+/// goal's centre, taken for its whole stretch `[entry, exit]`). 0 for a
+/// candidate inside the goal at one of those samples; `None` when the
+/// window is not given, has closed by `t0`, or closes after the last
+/// sample (then every candidate alike is judged by [`goal_miss`] alone).
+/// CommonRoad's goal is a state inside the region during the window: a
+/// plan that is still on its way when the window closes misses it however
+/// it crosses `s`.
+#[must_use]
+pub fn deadline_miss(
+    batch: &CandidateBatch,
+    c: usize,
+    window: &GoalWindow,
+    t0: f64,
+) -> Option<f64> {
+    let time = window.time?;
+    let last = batch.samples.checked_sub(1)?;
+    let dt = batch.dt;
+    if dt.is_nan() || dt <= 0.0 || time.end < t0 || time.end > t0 + last as f64 * dt + 1e-9 {
+        return None;
+    }
+    let k_a = ((time.start - t0) / dt - 1e-9).ceil().max(0.0) as usize;
+    let k_b = (((time.end - t0) / dt + 1e-9).floor() as usize).min(last);
+    if k_a > k_b {
+        return None;
+    }
+    let row = batch.row(c);
+    let (s, d) = (&batch.s[row.clone()], &batch.d[row]);
+    let inset = (0.25 * (window.d_hi - window.d_lo)).clamp(0.0, 0.1);
+    let miss = (k_a..=k_b)
+        .map(|k| {
+            let along = (window.entry - s[k]).max(0.0) + (s[k] - window.exit).max(0.0);
+            let across = (window.d_lo + inset - d[k])
+                .max(d[k] - window.d_hi + inset)
+                .max(0.0);
+            along + across
+        })
+        .fold(f64::INFINITY, f64::min);
+    Some(if miss.is_finite() { miss } else { 0.0 })
 }
 
 /// The peer's cost terms of candidate `c` (Frenetix `CostFunctions`):
@@ -312,9 +358,14 @@ pub struct CostContext<'a> {
     pub weights: &'a CostWeights,
     /// What the method adds.
     pub ranking: Ranking<'a>,
-    /// The destination's lateral window: a plan that passes it by costs
-    /// [`GOAL_MISS_COST`] more (both methods).
+    /// The destination's lateral window: a plan that passes it by
+    /// ([`goal_miss`]), or stays outside the goal through its time window
+    /// ([`deadline_miss`]), costs [`GOAL_MISS_COST`]`·(1 + miss)` more, the
+    /// larger miss of the two (both methods).
     pub goal: Option<GoalWindow>,
+    /// The cycle's start time (absolute, s), against which the goal's time
+    /// window is read ([`deadline_miss`]).
+    pub t0: f64,
 }
 
 impl CostContext<'_> {
@@ -346,7 +397,8 @@ impl CostContext<'_> {
             // the approach: what the desired speed covers over the horizon
             let horizon = batch.samples.saturating_sub(1) as f64 * batch.dt;
             let approach = (self.desired_speed * horizon).max(1.0);
-            let miss = goal_miss(batch, i, window, approach);
+            let miss = goal_miss(batch, i, window, approach)
+                .max(deadline_miss(batch, i, window, self.t0).unwrap_or(0.0));
             if miss > 0.0 {
                 terms.goal_miss = GOAL_MISS_COST * (1.0 + miss);
                 terms.total += terms.goal_miss;
@@ -447,6 +499,7 @@ mod tests {
             weights: &w,
             ranking,
             goal: None,
+            t0: 0.0,
         };
         assert_eq!(ctx(Ranking::Peer).terms(&b, 0, 0.7), peer);
         // the refined objective replaces the peer's sum, the prediction stays
@@ -573,6 +626,7 @@ mod tests {
             weights: &w,
             ranking: Ranking::Peer,
             goal: None,
+            t0: 0.0,
         };
         let report = |reasons: amble_feasibility::ReasonSet| amble_feasibility::FeasibilityReport {
             per_candidate: vec![reasons],
@@ -642,6 +696,9 @@ mod tests {
             s: 58.0,
             d_lo: -0.6,
             d_hi: 0.6,
+            entry: 57.4,
+            exit: 58.6,
+            time: None,
         };
         // crossing at d = 0.84: 0.84 − (0.6 − 0.1)
         assert_relative_eq!(
@@ -674,6 +731,7 @@ mod tests {
             weights: &w,
             ranking: Ranking::Peer,
             goal,
+            t0: 0.0,
         };
         let b = along(56.0, 0.84);
         let plain = ctx(None).terms(&b, 0, 0.0);
@@ -681,5 +739,68 @@ mod tests {
         assert!(plain.goal_miss.abs() < 1e-15);
         assert_relative_eq!(with.goal_miss, GOAL_MISS_COST * 1.34, epsilon = 1e-9);
         assert_relative_eq!(with.total, plain.total + with.goal_miss, epsilon = 1e-9);
+    }
+
+    /// A goal with a time window that closes within the horizon: a
+    /// candidate is judged by how far from the goal it stays through the
+    /// window (0 if inside at one of its samples there), not only by where
+    /// it crosses `s`; before the window is within reach, after it has
+    /// closed, or without one, the rule is silent.
+    #[test]
+    fn a_plan_still_outside_the_goal_when_its_window_closes_costs_more() {
+        // a lane goal: s in [75, 150], d in [-2, 2]; window t in [3.5, 4.0]
+        let window = GoalWindow {
+            s: 112.5,
+            d_lo: -2.0,
+            d_hi: 2.0,
+            entry: 75.0,
+            exit: 150.0,
+            time: Some(amble_world::Interval {
+                start: 3.5,
+                end: 4.0,
+            }),
+        };
+        // t0 = 1.5: samples 20..=25 lie in the window; along() moves 1 m/s
+        let b = along(70.0, 2.4);
+        // at k = 25, s = 72.5: 2.5 m short, 0.5 m outside [-1.9, 1.9]
+        let miss = deadline_miss(&b, 0, &window, 1.5).expect("the window closes in reach");
+        assert_relative_eq!(miss, 2.5 + 0.5, epsilon = 1e-9);
+        // inside the goal at one sample of the window: no miss
+        let inside = along(80.0, 1.0);
+        assert_relative_eq!(deadline_miss(&inside, 0, &window, 1.5).unwrap(), 0.0);
+        // past its far end
+        let past = along(150.0, 0.0);
+        assert_relative_eq!(
+            deadline_miss(&past, 0, &window, 1.5).unwrap(),
+            2.0,
+            epsilon = 1e-9
+        );
+        // the window closes after the last sample (t0 + 3 s), has closed,
+        // or is not given
+        assert_eq!(deadline_miss(&b, 0, &window, 0.5), None);
+        assert_eq!(deadline_miss(&b, 0, &window, 4.1), None);
+        let untimed = GoalWindow {
+            time: None,
+            ..window
+        };
+        assert_eq!(deadline_miss(&b, 0, &untimed, 1.5), None);
+        // inside the window already (t0 = 3.8): samples 0..=2 count
+        assert_relative_eq!(
+            deadline_miss(&along(76.0, 2.4), 0, &window, 3.8).unwrap(),
+            0.5,
+            epsilon = 1e-9
+        );
+        // the context charges the larger of the two misses
+        let w = CostWeights::default();
+        let ctx = CostContext {
+            desired_speed: 1.0,
+            stop: None,
+            weights: &w,
+            ranking: Ranking::Peer,
+            goal: Some(window),
+            t0: 1.5,
+        };
+        let with = ctx.terms(&b, 0, 0.0);
+        assert_relative_eq!(with.goal_miss, GOAL_MISS_COST * 4.0, epsilon = 1e-9);
     }
 }

@@ -146,8 +146,11 @@ pub fn stop_at(task: &Task) -> Option<f64> {
 
 /// Where a region goal lies across the path: the lateral interval
 /// `[d_lo, d_hi]` of its shapes along the normal at the arc length `s` of
-/// its centre ([`goal_window`]). A plan that passes `s` outside it passes
-/// the destination by ([`crate::CostContext::goal`]).
+/// its centre, the stretch `[entry, exit]` of the path along which the
+/// normal crosses them, and the goal's time window ([`goal_window`]). A
+/// plan that passes `s` outside the lateral interval, or that is outside
+/// the goal all through the time window when the window closes within its
+/// horizon, passes the destination by ([`crate::CostContext::goal`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GoalWindow {
     /// Arc length of the goal's centre on the reference path, m.
@@ -156,30 +159,72 @@ pub struct GoalWindow {
     pub d_lo: f64,
     /// Highest lateral offset inside the goal there, m.
     pub d_hi: f64,
+    /// Smallest arc length `≤ s` from which on the normal crosses the goal
+    /// (to within [`GOAL_SCAN_STEP`]), m.
+    pub entry: f64,
+    /// Largest arc length `≥ s` up to which the normal crosses the goal, m.
+    pub exit: f64,
+    /// The goal's time window (absolute time, s); `None`: any time.
+    pub time: Option<amble_world::Interval>,
 }
 
-/// Step of the lateral scan of [`goal_window`], m.
-const GOAL_SCAN_STEP: f64 = 0.05;
+/// Step of the lateral scan of [`goal_window`], and the precision of its
+/// `entry` and `exit`, m.
+pub const GOAL_SCAN_STEP: f64 = 0.05;
 
 /// The [`GoalWindow`] of a region goal with shapes: the points
-/// `r(s_goal) + d·n(s_goal)` for `d` in steps of 5 cm across the corridor
-/// (and 1 m beyond each bound) are tested against the goal's shapes, and
-/// the run of points inside that lies nearest to the reference (`d = 0`)
-/// gives `[d_lo, d_hi]`. `None` for a survival goal, a goal without shapes
-/// (any position past `s_goal`), a `s_goal` off the path, or shapes that
-/// the normal at `s_goal` does not cross.
+/// `r(s) + d·n(s)` for `d` in steps of 5 cm across the corridor (and 1 m
+/// beyond each bound) are tested against the goal's shapes; at `s =
+/// s_goal`, the run of points inside that lies nearest to the reference
+/// (`d = 0`) gives `[d_lo, d_hi]`; `entry` and `exit` are where the normal
+/// stops crossing the goal before and after `s_goal`, found by bisection
+/// to within [`GOAL_SCAN_STEP`] (the goal taken as one stretch of the
+/// path). `None` for a survival goal, a goal without shapes (any position
+/// past `s_goal`), a `s_goal` off the path, or shapes that the normal at
+/// `s_goal` does not cross.
 #[must_use]
 pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
     let goal = &task.goal;
     let s = goal.s_goal;
+    let length = world.reference.length();
     if goal.kind != GoalKind::Region
         || goal.shapes.is_empty()
         || !s.is_finite()
         || s < 0.0
-        || s > world.reference.length()
+        || s > length
     {
         return None;
     }
+    let (d_lo, d_hi) = normal_run(task, world, s)?;
+    // the normal crosses the goal at `inside` and not at `outside`: halve
+    // the gap until it is below the scan step
+    let edge = |mut inside: f64, mut outside: f64| {
+        if normal_run(task, world, outside).is_some() {
+            return outside;
+        }
+        while (outside - inside).abs() > GOAL_SCAN_STEP {
+            let mid = 0.5 * (inside + outside);
+            if normal_run(task, world, mid).is_some() {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        inside
+    };
+    Some(GoalWindow {
+        s,
+        d_lo,
+        d_hi,
+        entry: edge(s, 0.0),
+        exit: edge(s, length),
+        time: goal.time,
+    })
+}
+
+/// The lateral run `[d_lo, d_hi]` of the normal at `s` inside the task's
+/// goal shapes that lies nearest to `d = 0` (see [`goal_window`]).
+fn normal_run(task: &Task, world: &World, s: f64) -> Option<(f64, f64)> {
     let (right, left) = world.corridor.bounds(s);
     let (lo, hi) = (right.min(0.0) - 1.0, left.max(0.0) + 1.0);
     if !(lo.is_finite() && hi.is_finite()) {
@@ -189,7 +234,7 @@ pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
     let at = world.reference.eval(s);
     let inside = |k: usize| {
         let p = at.offset(lo + k as f64 * GOAL_SCAN_STEP);
-        goal.shapes.iter().any(|sh| sh.contains(p))
+        task.goal.shapes.iter().any(|sh| sh.contains(p))
     };
     // the inside point nearest to d = 0, then its run both ways
     let nearest = (0..=steps).filter(|&k| inside(k)).min_by(|&a, &b| {
@@ -204,11 +249,10 @@ pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
     while b < steps && inside(b + 1) {
         b += 1;
     }
-    Some(GoalWindow {
-        s,
-        d_lo: lo + a as f64 * GOAL_SCAN_STEP,
-        d_hi: lo + b as f64 * GOAL_SCAN_STEP,
-    })
+    Some((
+        lo + a as f64 * GOAL_SCAN_STEP,
+        lo + b as f64 * GOAL_SCAN_STEP,
+    ))
 }
 
 /// The route's hard end: the largest arc length the device's reference
@@ -405,6 +449,11 @@ mod tests {
         assert!((w.s - 58.0).abs() < 1e-12);
         assert!((w.d_lo + 0.6).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
         assert!((w.d_hi - 0.6).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        // its stretch along the path: 57.4 to 58.6 (the normal meets a
+        // 5 cm point of the circle a little inside its ends)
+        assert!((w.entry - 57.4).abs() <= 2.0 * GOAL_SCAN_STEP, "{w:?}");
+        assert!((w.exit - 58.6).abs() <= 2.0 * GOAL_SCAN_STEP, "{w:?}");
+        assert_eq!(w.time, None);
         // a lane to the left of the path: 1.5 to 4.5 m, beyond the corridor
         let lane = amble_world::Shape::Rectangle {
             length: 20.0,
@@ -415,6 +464,23 @@ mod tests {
         let w = goal_window(&with(vec![lane], 50.0), &world).expect("a window");
         assert!((w.d_lo - 1.5).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
         assert!((w.d_hi - 4.5).abs() <= GOAL_SCAN_STEP + 1e-9, "{w:?}");
+        assert!((w.entry - 40.0).abs() <= GOAL_SCAN_STEP, "{w:?}");
+        assert!((w.exit - 60.0).abs() <= GOAL_SCAN_STEP, "{w:?}");
+        // a goal over the path's start and end: entry 0, exit the length
+        let long = amble_world::Shape::Rectangle {
+            length: 300.0,
+            width: 2.0,
+            center: [50.0, 0.0],
+            orientation: 0.0,
+        };
+        let mut timed = with(vec![long], 50.0);
+        let window = amble_world::Interval {
+            start: 3.5,
+            end: 4.0,
+        };
+        timed.goal.time = Some(window);
+        let w = goal_window(&timed, &world).expect("a window");
+        assert_eq!((w.entry, w.exit, w.time), (0.0, 100.0, Some(window)));
         // none: no shapes, a survival goal, a goal off the normal, off the path
         assert!(goal_window(&with(vec![], 58.0), &world).is_none());
         let mut survival = with(vec![circle.clone()], 58.0);

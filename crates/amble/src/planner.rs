@@ -712,6 +712,7 @@ impl Planner {
             weights: &cfg.cost,
             ranking,
             goal: state.goal,
+            t0: state.t,
         };
         // under a budget: the cost without the prediction term, a lower
         // bound of the total (`budgeted_selection` adds the term)
@@ -802,6 +803,7 @@ impl Planner {
                 r_ep: &self.r_ep,
             },
             goal: state.goal,
+            t0: state.t,
         };
         let field = (&self.prediction, self.device.bounding_radius());
         cost_every(
