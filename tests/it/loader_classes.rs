@@ -77,3 +77,69 @@ fn metrics_name_the_goal_kind_and_the_excluded_obstacles() {
     let v = serde_json::to_value(&r.metrics).unwrap();
     assert_eq!(v["excluded_obstacles"], serde_json::json!([]));
 }
+
+/// A parked van blocks the only lane east (`overtaking.xml`): the corridor
+/// takes in the lane west beside it from 50 m before the van to 50 m past
+/// it (`LoadOptions::overtake_lead`) and nowhere else, not at all across a
+/// solid line or with the lead at 0; and both methods pass the van through
+/// that lane and reach the goal past it. Without the room both stopped in
+/// front of the van until the time limit.
+#[test]
+fn a_parked_van_is_passed_in_the_other_lane() {
+    use amble::scenario::{LoadOptions, from_commonroad_str_with};
+    let xml = class("overtaking.xml");
+    let load = |xml: &str, opts: &LoadOptions| {
+        from_commonroad_str_with(xml, "overtaking.xml", opts).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let left_at = |sc: &amble::scenario::Scenario, x: f64| sc.world.corridor.bounds(x).1;
+    let sc = load(&xml, &LoadOptions::default());
+    // the van spans x in [57.75, 62.25]: the room is [7.75, 112.25]
+    for (x, left) in [
+        (5.0, 1.75),
+        (10.0, 5.25),
+        (60.0, 5.25),
+        (110.0, 5.25),
+        (115.0, 1.75),
+    ] {
+        assert!(
+            (left_at(&sc, x) - left).abs() < 1e-6,
+            "x = {x}: left bound {} (want {left})",
+            left_at(&sc, x)
+        );
+    }
+    let solid = xml.replacen(
+        "<lineMarking>dashed</lineMarking>",
+        "<lineMarking>solid</lineMarking>",
+        1,
+    );
+    let off = LoadOptions {
+        overtake_lead: 0.0,
+        ..LoadOptions::default()
+    };
+    for closed in [load(&solid, &LoadOptions::default()), load(&xml, &off)] {
+        assert!((left_at(&closed, 60.0) - 1.75).abs() < 1e-6);
+    }
+    // the van's own lane only: no room where nothing stands in it
+    let empty = {
+        let a = xml.find("<staticObstacle").expect("obstacle");
+        let b = xml.find("</staticObstacle>").expect("obstacle end") + "</staticObstacle>".len();
+        format!("{}{}", &xml[..a], &xml[b..])
+    };
+    assert!((left_at(&load(&empty, &LoadOptions::default()), 60.0) - 1.75).abs() < 1e-6);
+
+    for method in [Method::Baseline, Method::Proposed] {
+        let r = run(&sc, method, &SimConfig::default());
+        assert_eq!(r.stop, StopReason::Goal, "{}", method.name());
+        assert!(!r.metrics.outcome.collision);
+        let widest = r
+            .executed
+            .iter()
+            .map(|e| e.point.y)
+            .fold(f64::MIN, f64::max);
+        assert!(
+            widest > 1.75,
+            "{}: never left its lane ({widest})",
+            method.name()
+        );
+    }
+}

@@ -144,6 +144,14 @@ fn tag<'a>(n: Node<'a, '_>) -> &'a str {
     n.tag_name().name()
 }
 
+/// The `lineMarking` of a bound element, if it has a non-empty one.
+fn marking(bound: Node<'_, '_>) -> Option<String> {
+    elements(bound)
+        .find(|c| tag(*c) == "lineMarking")
+        .map(|c| text(c).to_owned())
+        .filter(|m| !m.is_empty())
+}
+
 /// Parses a CommonRoad document.
 pub(crate) fn parse(xml: &str, file: &str) -> Result<Parsed> {
     let opts = roxmltree::ParsingOptions {
@@ -345,7 +353,8 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// Points of a polyline element (`leftBound`, `polygon`), with `min`
-    /// points required. `lineMarking` is allowed and ignored.
+    /// points required. `lineMarking` is allowed here (a bound's is read by
+    /// [`marking`]).
     fn points(&self, n: Node<'a, 'i>, o: Owner, min: usize) -> Result<Vec<[f64; 2]>> {
         let mut pts = Vec::new();
         for c in elements(n) {
@@ -631,13 +640,21 @@ impl<'a, 'i> Reader<'a, 'i> {
             adjacent_right: None,
             lanelet_types: Vec::new(),
             speed_limit: None,
+            left_marking: None,
+            right_marking: None,
         };
         let mut signs = Vec::new();
         for c in elements(n) {
             let name = tag(c);
             match name {
-                "leftBound" => left = Some(self.bound(c, o)?),
-                "rightBound" => right = Some(self.bound(c, o)?),
+                "leftBound" => {
+                    left = Some(self.bound(c, o)?);
+                    l.left_marking = marking(c);
+                }
+                "rightBound" => {
+                    right = Some(self.bound(c, o)?);
+                    l.right_marking = marking(c);
+                }
                 "predecessor" | "successor" => {
                     let r = self.int_attr(c, "ref", o)?;
                     let child = if name == "predecessor" {

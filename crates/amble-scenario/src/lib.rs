@@ -112,6 +112,10 @@ pub struct Lanelet {
     /// Speed limit, m/s: the lowest of its MAX_SPEED traffic signs (2020a)
     /// or its `<speedLimit>` (2018).
     pub speed_limit: Option<f64>,
+    /// `lineMarking` of the left bound (`solid`, `dashed`, …), if given.
+    pub left_marking: Option<String>,
+    /// `lineMarking` of the right bound, if given.
+    pub right_marking: Option<String>,
 }
 
 impl Lanelet {
@@ -150,6 +154,16 @@ pub struct LoadOptions {
     /// an evasion can be sampled into them; `false` keeps to the route's
     /// own bounds (and those of a lane change it makes).
     pub corridor_adjacent: bool,
+    /// Overtaking room, m: along the stretch where a static obstacle stands
+    /// in the corridor, from this far before it to this far past it, the
+    /// corridor also takes in the route's opposite-direction neighbours
+    /// across a bound not marked `solid` (a two-lane road's other lane, to
+    /// pass a parked or broken-down vehicle; `ZAM_Over-1_1` of the corpus).
+    /// Elsewhere the other lane stays out. 0 switches it off; default 50
+    /// (2.5 s at 20 m/s before the obstacle to leave the lane, as much
+    /// after it to come back). Only with
+    /// [`corridor_adjacent`](Self::corridor_adjacent).
+    pub overtake_lead: f64,
     /// Straight extension of the path past the end of the goal lanelet, m.
     pub goal_extension: f64,
     /// Cost of a lane change in the route search, m of driving.
@@ -171,6 +185,7 @@ impl Default for LoadOptions {
             },
             corridor_step: 0.5,
             corridor_adjacent: true,
+            overtake_lead: 50.0,
             goal_extension: 20.0,
             lane_change_penalty: 50.0,
             survival_pace: 10.0,
@@ -358,6 +373,22 @@ pub fn from_commonroad_str_with(
             half_width,
         });
     }
+    // static obstacles' outlines: where one stands in the corridor, the
+    // route may borrow the opposite lane to pass it
+    let statics: Vec<Vec<[f64; 2]>> = parsed
+        .obstacles
+        .iter()
+        .flat_map(|ob| &ob.parts)
+        .filter_map(|o| match &o.motion {
+            amble_world::Motion::Static(pose) => Some((o, *pose)),
+            _ => None,
+        })
+        .flat_map(|(o, pose)| {
+            o.shapes
+                .iter()
+                .map(move |sh| sh.vertices().iter().map(|&p| pose.apply(p)).collect())
+        })
+        .collect();
     let survival = goal.shapes.is_empty() && goal.lanelets.is_empty();
     let goal_lanelets = if survival {
         Vec::new()
@@ -380,6 +411,7 @@ pub fn from_commonroad_str_with(
             start,
             problem.initial.theta,
             window * pace,
+            &statics,
             opts,
         )?
     } else {
@@ -394,6 +426,7 @@ pub fn from_commonroad_str_with(
             start,
             problem.initial.theta,
             &goal_lanelets,
+            &statics,
             opts,
         )?;
         let end = geo.reference.length();

@@ -167,6 +167,7 @@ pub(crate) fn build(
     start: [f64; 2],
     start_heading: f64,
     goal_lanelets: &[usize],
+    statics: &[Vec<[f64; 2]>],
     opts: &LoadOptions,
 ) -> Result<RouteGeometry> {
     let index: HashMap<i64, usize> = lanelets
@@ -198,7 +199,7 @@ pub(crate) fn build(
             from: starts.iter().map(|&i| lanelets[i].id).collect(),
             to: goal_lanelets.iter().map(|&i| lanelets[i].id).collect(),
         })?;
-    geometry(file, lanelets, &index, &route, start, opts)
+    geometry(file, lanelets, &index, &route, start, statics, opts)
 }
 
 /// Lane following for a goal with no position: from the start lanelet (of
@@ -213,6 +214,7 @@ pub(crate) fn build_following(
     start: [f64; 2],
     start_heading: f64,
     min_length: f64,
+    statics: &[Vec<[f64; 2]>],
     opts: &LoadOptions,
 ) -> Result<RouteGeometry> {
     let index: HashMap<i64, usize> = lanelets
@@ -246,7 +248,7 @@ pub(crate) fn build_following(
         .enumerate()
         .map(|(k, &i)| (i, if k == 0 { Step::Start } else { Step::Successor }))
         .collect();
-    geometry(file, lanelets, &index, &route, start, opts)
+    geometry(file, lanelets, &index, &route, start, statics, opts)
 }
 
 /// End heading of a lanelet's centre line.
@@ -326,6 +328,7 @@ fn geometry(
     index: &HashMap<i64, usize>,
     route: &[(usize, Step)],
     start: [f64; 2],
+    statics: &[Vec<[f64; 2]>],
     opts: &LoadOptions,
 ) -> Result<RouteGeometry> {
     // centre polyline; a lane change crosses over between 30 % and 70 % of
@@ -403,19 +406,37 @@ fn geometry(
 
     // the same-direction neighbours of the route's lanelets (not theirs in
     // turn): room to sample a lane change or an evasion into; each joins
-    // the corridor only where its bounds touch the route's (see `corridor`)
+    // the corridor only where its bounds touch the route's (see `corridor`).
+    // The opposite-direction neighbours across a bound not marked solid are
+    // overtaking room, joined only near a static obstacle (below)
     let mut adjacent: Vec<Strip> = Vec::new();
+    let mut opposite: Vec<Strip> = Vec::new();
     if opts.corridor_adjacent {
         let mut seen: HashSet<usize> = route.iter().map(|r| r.0).collect();
         for &(i, _) in route {
             let l = &lanelets[i];
-            for adj in [l.adjacent_left, l.adjacent_right].into_iter().flatten() {
-                if let (true, Some(&j)) = (adj.same_direction, index.get(&adj.id))
-                    && seen.insert(j)
-                {
+            let sides = [
+                (l.adjacent_left, &l.left_marking),
+                (l.adjacent_right, &l.right_marking),
+            ];
+            for (adj, marking) in sides {
+                let Some((adj, &j)) = adj.and_then(|a| index.get(&a.id).map(|j| (a, j))) else {
+                    continue;
+                };
+                if !seen.insert(j) {
+                    continue;
+                }
+                let n = &lanelets[j];
+                if adj.same_direction {
                     adjacent.push(Strip {
-                        left: (&lanelets[j].left[..]).into(),
-                        right: (&lanelets[j].right[..]).into(),
+                        left: (&n.left[..]).into(),
+                        right: (&n.right[..]).into(),
+                    });
+                } else if opts.overtake_lead > 0.0 && !is_solid(marking.as_deref()) {
+                    // seen from the route, its left bound is on the right
+                    opposite.push(Strip {
+                        left: (&n.right[..]).into(),
+                        right: (&n.left[..]).into(),
                     });
                 }
             }
@@ -427,8 +448,19 @@ fn geometry(
         .project(route_end[0], route_end[1], None)
         .s
         .clamp(0.0, reference.length());
-    let corridor =
-        corridor(file, &reference, &strips, &adjacent, opts.corridor_step)?.with_end(route_end_s);
+    let step = opts.corridor_step;
+    let mut built = corridor(file, &reference, &strips, &adjacent, &[], step)?;
+    if !opposite.is_empty() {
+        let stretches = blocked_stretches(&reference, &built, statics, opts.overtake_lead);
+        if !stretches.is_empty() {
+            let room = Overtaking {
+                strips: &opposite,
+                stretches: &stretches,
+            };
+            built = corridor(file, &reference, &strips, &adjacent, &[room], step)?;
+        }
+    }
+    let corridor = built.with_end(route_end_s);
     Ok(RouteGeometry {
         route: route.iter().map(|&(i, _)| lanelets[i].id).collect(),
         route_length,
@@ -436,6 +468,66 @@ fn geometry(
         reference,
         corridor,
     })
+}
+
+/// A bound marked `solid` or `broad_solid`: not to be crossed to overtake.
+fn is_solid(marking: Option<&str>) -> bool {
+    matches!(marking, Some("solid" | "broad_solid"))
+}
+
+/// Opposite-direction lanelets beside the route, usable as overtaking room
+/// along `stretches` (`[s_from, s_to]` of the reference path).
+struct Overtaking<'a> {
+    strips: &'a [Strip<'a>],
+    stretches: &'a [(f64, f64)],
+}
+
+impl Overtaking<'_> {
+    fn covers(&self, s: f64) -> bool {
+        self.stretches.iter().any(|&(a, b)| (a..=b).contains(&s))
+    }
+}
+
+/// Where static obstacles stand in the corridor: for each obstacle outline
+/// (world frame) whose projection on the path overlaps the corridor at
+/// the middle of its arc-length range `[s_min, s_max]`, the stretch
+/// `[s_min − lead, s_max + lead]` (overlapping stretches merged, in
+/// order). Outlines that project off the path's ends are skipped.
+fn blocked_stretches(
+    path: &ReferencePath,
+    corridor: &Corridor,
+    statics: &[Vec<[f64; 2]>],
+    lead: f64,
+) -> Vec<(f64, f64)> {
+    let len = path.length();
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for outline in statics {
+        let (mut s_lo, mut s_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut d_lo, mut d_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in outline {
+            let f = path.project(p[0], p[1], None);
+            s_lo = s_lo.min(f.s);
+            s_hi = s_hi.max(f.s);
+            d_lo = d_lo.min(f.d);
+            d_hi = d_hi.max(f.d);
+        }
+        if !(s_lo.is_finite() && s_hi.is_finite()) || s_hi <= 0.0 || s_lo >= len {
+            continue;
+        }
+        let (right, left) = corridor.bounds(0.5 * (s_lo + s_hi));
+        if d_hi > right && d_lo < left {
+            out.push((s_lo - lead, s_hi + lead));
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(out.len());
+    for (a, b) in out {
+        match merged.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => merged.push((a, b)),
+        }
+    }
+    merged
 }
 
 /// Lateral interval `(d_right, d_left)` of a strip on the normal line at
@@ -458,6 +550,7 @@ fn corridor(
     path: &ReferencePath,
     strips: &[Strip],
     adjacent: &[Strip],
+    overtaking: &[Overtaking],
     step: f64,
 ) -> Result<Corridor> {
     const TOL: f64 = 0.05;
@@ -508,6 +601,9 @@ fn corridor(
             // change) and, if asked, adjacent same-direction lanelets
             let mut extra: Vec<(f64, f64)> = intervals.clone();
             extra.extend(adjacent.iter().filter_map(|st| strip_interval(st, o, n)));
+            for room in overtaking.iter().filter(|r| r.covers(s)) {
+                extra.extend(room.strips.iter().filter_map(|st| strip_interval(st, o, n)));
+            }
             let mut grown = true;
             while grown {
                 grown = false;
@@ -595,6 +691,8 @@ mod tests {
             adjacent_right: None,
             lanelet_types: vec![],
             speed_limit: None,
+            left_marking: None,
+            right_marking: None,
         }
     }
 
@@ -610,6 +708,7 @@ mod tests {
             [5.0, 0.0],
             0.0,
             &[1],
+            &[],
             &LoadOptions::default(),
         )
         .unwrap();
@@ -629,9 +728,9 @@ mod tests {
         side_by_side(&mut a, &mut b);
         let lanelets = vec![a, b];
         let opts = LoadOptions::default();
-        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &[], &opts).unwrap();
         assert_eq!(g.route, vec![1]);
-        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[1], &opts).unwrap();
+        let g = build("t", &lanelets, [5.0, 0.0], 0.0, &[1], &[], &opts).unwrap();
         assert_eq!(g.route, vec![1, 2]);
         // the path crosses over between 18.5 m and 36.5 m
         let p = g.reference.eval(g.reference.length() - 25.0);
@@ -652,10 +751,10 @@ mod tests {
             corridor_adjacent: false,
             ..LoadOptions::default()
         };
-        let narrow = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        let narrow = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &[], &opts).unwrap();
         assert!((narrow.corridor.width(20.0) - 3.0).abs() < 1e-6);
         opts.corridor_adjacent = true;
-        let wide = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &opts).unwrap();
+        let wide = build("t", &lanelets, [5.0, 0.0], 0.0, &[0], &[], &opts).unwrap();
         assert!((wide.corridor.width(20.0) - 6.0).abs() < 1e-6);
         assert!((wide.corridor.bounds(20.0).1 - 4.5).abs() < 1e-6);
     }
@@ -676,6 +775,7 @@ mod tests {
             [5.0, 0.0],
             0.0,
             &[0],
+            &[],
             &LoadOptions::default(),
         )
         .unwrap();
@@ -697,6 +797,7 @@ mod tests {
             [5.0, 0.0],
             0.0,
             1e6,
+            &[],
             &LoadOptions::default(),
         )
         .unwrap();
@@ -726,6 +827,7 @@ mod tests {
             [5.0, 0.0],
             0.0,
             &[1],
+            &[],
             &LoadOptions::default(),
         );
         assert!(matches!(e, Err(Error::NoRoute { .. })));
