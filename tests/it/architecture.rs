@@ -630,8 +630,10 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
 /// the row copies out (3 300 lines before, 2 617 after), rounded up by
 /// about 2 %; `proposed` and `config` shrank again when the interaction
 /// force, the uncertainty weight and `InteractionConfig` moved to
-/// `amble-momentum` (2 539 lines after). Raise one only for wiring or
-/// settings.
+/// `amble-momentum` (2 539 lines after). `planner` went from 800 to 845
+/// with `Planner::second_look` (issue 11), wiring that runs the unrefined
+/// fallback when the refined winner misses the goal and keeps the set
+/// that misses it less. Raise one only for wiring or settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
     ("config", 200),
     ("config_check", 240),
@@ -639,7 +641,7 @@ const FACADE_BUDGET: [(&str, usize); 10] = [
     ("error", 50),
     ("lib", 45),
     ("plan", 100),
-    ("planner", 800),
+    ("planner", 845),
     ("proposed", 470),
     ("session", 290),
     ("*", 2590),

@@ -143,3 +143,39 @@ fn a_parked_van_is_passed_in_the_other_lane() {
         );
     }
 }
+
+/// A deadline (`deadline_lane_return.xml`): a parked car in the lane, and
+/// the goal "in the lane past it between t = 3.5 and 4.0 s". Both methods
+/// pass in the lane beside it and are back inside the window. For the
+/// proposed method that takes the goal's time window in the cost
+/// (`amble_select::cost::deadline_miss`) and the second look at its unrefined
+/// set when the refined winner misses the goal (`Plan::fallback`): without
+/// them its refinement, keeping each plan like the last, held it in the
+/// other lane until 4.4 s.
+#[test]
+fn the_lane_is_regained_inside_the_goals_time_window() {
+    let xml = class("deadline_lane_return.xml");
+    let sc = amble::scenario::from_commonroad_str(&xml, "deadline_lane_return.xml")
+        .unwrap_or_else(|e| panic!("{e}"));
+    for method in [Method::Baseline, Method::Proposed] {
+        let r = run(&sc, method, &SimConfig::default());
+        assert_eq!(r.stop, StopReason::Goal, "{}", method.name());
+        assert!(!r.metrics.outcome.collision);
+        let last = r.executed.last().expect("steps").point;
+        assert!(
+            (3.5..=4.0 + 1e-9).contains(&last.t),
+            "{}: {}",
+            method.name(),
+            last.t
+        );
+        assert!(last.y < 4.0 && last.x > 75.0, "{last:?}");
+        if method == Method::Proposed {
+            assert!(
+                r.cycles
+                    .iter()
+                    .any(|c| c.fallback && c.status == amble::PlanStatus::Ok),
+                "the unrefined set was never taken"
+            );
+        }
+    }
+}

@@ -38,6 +38,9 @@ pub struct Planner {
     specs: Vec<CandidateSpec>,
     report: FeasibilityReport,
     scratch_report: FeasibilityReport,
+    /// The refined set, kept aside while [`Self::second_look`] tries the
+    /// unrefined one (empty until then).
+    kept: KeptSet,
     prediction: PredictionField,
     /// The candidates' swept region of this cycle (the prediction cost's
     /// broad phase).
@@ -152,6 +155,7 @@ impl Planner {
                 ..FeasibilityReport::default()
             },
             scratch_report: FeasibilityReport::default(),
+            kept: KeptSet::default(),
             prediction: PredictionField::default(),
             swept: amble_feasibility::SweptRegion::default(),
             costs: Vec::with_capacity(capacity),
@@ -351,24 +355,12 @@ impl Planner {
             self.emergency
                 .keep_evasion(&self.checker, set, world, end, t0);
         }
-        // a refinement that leaves nothing feasible must not leave the
-        // device in emergency when its regulated set, as sampled, holds a
-        // feasible plan (a slower or sideways one): choose among those as
-        // the regulation-only method does (not under a time budget: the
-        // second pass is a whole cycle's sampling, conversion and checks)
-        out.fallback = false;
-        if best.is_none()
-            && self.config.method.refines()
-            && !self.specs.is_empty()
-            && cycle.deadline.is_none()
-        {
-            let t = Instant::now();
-            best = self
-                .unrefined_fallback(&cycle, state, world)
-                .map(|i| (i, self.costs[i].total));
-            out.fallback = best.is_some();
-            cycle.timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
-        }
+        // a refinement must not leave the device in emergency, nor pass its
+        // destination by, when its regulated set as sampled holds a feasible
+        // plan (a slower or sideways one; one into the goal)
+        let (choice, fallback) = self.second_look(&mut cycle, state, world, best);
+        best = choice;
+        out.fallback = fallback;
         self.write_records(&cycle, state, out);
         out.evasive = false;
         let previous_polish = out.polish.take();
@@ -765,6 +757,62 @@ impl Planner {
         );
     }
 
+    /// The proposed method's second look at its regulated set as sampled
+    /// (chosen as the regulation-only method chooses), when the refinement
+    /// left nothing feasible or its winner passes the destination by
+    /// (`CostTerms::goal_miss` > 0): the refinement keeps consecutive plans
+    /// alike, and near a deadline that can hold a car in the lane it
+    /// borrowed to pass an obstacle until the goal's time window has closed
+    /// (`DEU_Test-1_1_T-1`). The unrefined choice is taken when the refined
+    /// set had none or when it misses the destination by less; otherwise
+    /// the refined set is put back as it was. Returns the choice and
+    /// whether it is the unrefined one. Not under a time budget: the second
+    /// look is a whole cycle's sampling, conversion and checks.
+    fn second_look(
+        &mut self,
+        cycle: &mut Cycle,
+        state: &PlanningState,
+        world: &World,
+        best: Option<(usize, f64)>,
+    ) -> (Option<(usize, f64)>, bool) {
+        let refined_miss = best.map(|(i, _)| self.costs[i].goal_miss);
+        if refined_miss.is_some_and(|m| m <= 0.0)
+            || !self.config.method.refines()
+            || self.specs.is_empty()
+            || cycle.deadline.is_some()
+        {
+            return (best, false);
+        }
+        let t = Instant::now();
+        if best.is_some() {
+            self.swap_kept();
+        }
+        let unrefined = self.unrefined_fallback(cycle, state, world);
+        let out = match (unrefined, refined_miss) {
+            (Some(i), m) if m.is_none_or(|m| self.costs[i].goal_miss < m) => {
+                (Some((i, self.costs[i].total)), true)
+            }
+            (_, Some(_)) => {
+                self.swap_kept();
+                (best, false)
+            }
+            (_, None) => (None, false),
+        };
+        // as before the second look for the goal: counted with the checks
+        cycle.timing.feasibility_us += t.elapsed().as_secs_f64() * 1e6;
+        out
+    }
+
+    /// Swaps the cycle's candidate set (batch, report, costs, checked)
+    /// with the one kept aside ([`Self::second_look`]).
+    fn swap_kept(&mut self) {
+        let k = &mut self.kept;
+        std::mem::swap(&mut self.batch, &mut k.batch);
+        std::mem::swap(&mut self.report, &mut k.report);
+        std::mem::swap(&mut self.costs, &mut k.costs);
+        std::mem::swap(&mut self.checked, &mut k.checked);
+    }
+
     /// The regulated candidates of this cycle re-filled as sampled (no
     /// refinement), converted, every check applied, and the cheapest
     /// feasible one by the regulation-only cost (the peer's terms, the
@@ -935,6 +983,15 @@ impl Planner {
             },
         }
     }
+}
+
+/// A candidate set's buffers ([`Planner::second_look`]).
+#[derive(Debug, Clone, Default)]
+struct KeptSet {
+    batch: CandidateBatch,
+    report: FeasibilityReport,
+    costs: Vec<CostTerms>,
+    checked: Vec<bool>,
 }
 
 /// What the stages of one cycle share ([`Planner::plan_into`]).
