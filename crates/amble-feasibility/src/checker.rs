@@ -33,12 +33,20 @@ pub struct FeasibilityReport {
     pub counts: [usize; Reason::COUNT],
     /// Number of candidates that passed every check.
     pub feasible: usize,
+    /// Per candidate, when [`Checker::check`] found it inside the corridor
+    /// and meeting an obstacle: the time of its first contact after the
+    /// batch's start, s (as [`Checker::first_contact`]). `None`: it meets
+    /// none, leaves the corridor, or its collision check did not run.
+    /// Empty when the rows were filled one by one
+    /// ([`Checker::check_candidate`]).
+    pub first_contact: Vec<Option<f64>>,
 }
 
 impl FeasibilityReport {
     /// Empties the report, keeping its allocation.
     pub fn clear(&mut self) {
         self.per_candidate.clear();
+        self.first_contact.clear();
         self.counts = [0; Reason::COUNT];
         self.feasible = 0;
     }
@@ -205,13 +213,15 @@ impl Checker {
         out.clear();
         let n = batch.len();
         out.per_candidate.resize(n, ReasonSet::EMPTY);
+        out.first_contact.resize(n, None);
         if n == 0 || batch.samples == 0 {
             out.feasible = n;
             return;
         }
         self.prepare(batch, world, t0);
-        for (c, set) in out.per_candidate.iter_mut().enumerate() {
-            *set = self.candidate(batch, world, c);
+        let rows = out.per_candidate.iter_mut().zip(&mut out.first_contact);
+        for (c, (set, hit)) in rows.enumerate() {
+            (*set, *hit) = self.candidate(batch, world, c);
         }
         out.tally();
     }
@@ -260,16 +270,34 @@ impl Checker {
     /// [`prepare`](Self::prepare)d (empty past the end of the batch).
     #[must_use]
     pub fn check_candidate(&self, batch: &CandidateBatch, world: &World, c: usize) -> ReasonSet {
+        self.check_candidate_with_contact(batch, world, c).0
+    }
+
+    /// [`check_candidate`](Self::check_candidate) with the candidate's
+    /// first contact, as [`FeasibilityReport::first_contact`] holds it.
+    #[must_use]
+    pub fn check_candidate_with_contact(
+        &self,
+        batch: &CandidateBatch,
+        world: &World,
+        c: usize,
+    ) -> (ReasonSet, Option<f64>) {
         if c >= batch.len() || batch.samples == 0 {
-            return ReasonSet::EMPTY;
+            return (ReasonSet::EMPTY, None);
         }
         self.candidate(batch, world, c)
     }
 
-    /// The failed reasons of candidate `c`.
-    fn candidate(&self, batch: &CandidateBatch, world: &World, c: usize) -> ReasonSet {
+    /// The failed reasons of candidate `c`, and its first contact when it
+    /// stays inside the corridor and meets an obstacle.
+    fn candidate(
+        &self,
+        batch: &CandidateBatch,
+        world: &World,
+        c: usize,
+    ) -> (ReasonSet, Option<f64>) {
         if !batch.converted[c] {
-            return ReasonSet::only(Reason::Curvature);
+            return (ReasonSet::only(Reason::Curvature), None);
         }
         let row = batch.row(c);
         let peer = self.config.peer_compat;
@@ -287,20 +315,34 @@ impl Checker {
         // candidate's own, so those checks keep it.
         let after_start = (row.start + 1).min(row.end)..row.end;
         let mut set = ReasonSet::EMPTY;
+        let mut contact = None;
         for r in Reason::ALL {
-            let range = if !peer && set_by_start(r) {
-                after_start.clone()
+            if !self.active.contains(r) {
+                continue;
+            }
+            let fails = if r == Reason::Collision {
+                // as `violates`, keeping the first contact (the evasive
+                // choice ranks by it) instead of looking for it again
+                self.leaves_corridor(batch, world, c) || {
+                    contact = self.first_contact(batch, c);
+                    contact.is_some()
+                }
             } else {
-                checked.clone()
+                let range = if !peer && set_by_start(r) {
+                    after_start.clone()
+                } else {
+                    checked.clone()
+                };
+                self.violates(r, batch, world, c, range)
             };
-            if self.active.contains(r) && self.violates(r, batch, world, c, range) {
+            if fails {
                 set.insert(r);
                 if !self.config.count_all_reasons {
                     break;
                 }
             }
         }
-        set
+        (set, contact)
     }
 
     /// Whether the samples `range` of candidate `c` violate `reason`
@@ -556,6 +598,7 @@ mod tests {
             per_candidate: vec![ReasonSet::EMPTY, ReasonSet::only(Reason::Jerk)],
             counts: [0, 0, 1, 0, 0, 0, 0, 0],
             feasible: 1,
+            first_contact: vec![None, None],
         };
         assert!(r.is_feasible(0) && !r.is_feasible(1) && !r.is_feasible(2));
         assert_eq!(r.count(Reason::Jerk), 1);

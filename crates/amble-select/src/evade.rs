@@ -103,14 +103,21 @@ impl Evasion {
         // an unchecked candidate's set is empty, never collision alone
         let only_collision = ReasonSet::only(Reason::Collision);
         let mut best: Option<(f64, f64, usize)> = None;
+        // the contacts the check recorded (a report filled row by row has
+        // none: then they are looked for again)
+        let recorded = report.first_contact.len() == report.per_candidate.len();
         for c in 0..batch.len().min(report.per_candidate.len()) {
-            if report.per_candidate[c] != only_collision
-                || beyond(batch, c, hard_end)
-                || checker.leaves_corridor(batch, world, c)
-            {
+            if report.per_candidate[c] != only_collision || beyond(batch, c, hard_end) {
                 continue;
             }
-            let Some(hit) = checker.first_contact(batch, c) else {
+            let hit = if recorded {
+                report.first_contact[c]
+            } else if checker.leaves_corridor(batch, world, c) {
+                None
+            } else {
+                checker.first_contact(batch, c)
+            };
+            let Some(hit) = hit else {
                 continue;
             };
             let cost = costs.get(c).map_or(f64::INFINITY, |t| t.total);

@@ -152,6 +152,7 @@ impl Planner {
             specs: Vec::with_capacity(capacity),
             report: FeasibilityReport {
                 per_candidate: Vec::with_capacity(capacity),
+                first_contact: Vec::with_capacity(capacity),
                 ..FeasibilityReport::default()
             },
             scratch_report: FeasibilityReport::default(),
@@ -650,18 +651,19 @@ impl Planner {
                 // rows as the sequential check
                 let (checker, batch) = (&self.checker, &self.batch);
                 let chunk = n.div_ceil(4 * pool.current_num_threads()).max(16);
+                let report = &mut self.report;
+                report.first_contact.resize(n, None);
                 pool.install(|| {
-                    self.report
-                        .per_candidate
-                        .par_chunks_mut(chunk)
-                        .enumerate()
-                        .for_each(|(k, sets)| {
-                            for (j, set) in sets.iter_mut().enumerate() {
-                                *set = checker.check_candidate(batch, world, k * chunk + j);
-                            }
-                        });
+                    let sets = report.per_candidate.par_chunks_mut(chunk);
+                    let hits = report.first_contact.par_chunks_mut(chunk);
+                    sets.zip(hits).enumerate().for_each(|(k, (sets, hits))| {
+                        for (j, (set, hit)) in sets.iter_mut().zip(hits).enumerate() {
+                            (*set, *hit) =
+                                checker.check_candidate_with_contact(batch, world, k * chunk + j);
+                        }
+                    });
                 });
-                self.report.tally();
+                report.tally();
             }
         }
         self.checked.clear();

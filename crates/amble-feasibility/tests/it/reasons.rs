@@ -357,6 +357,23 @@ fn the_first_contact_is_where_the_footprint_reaches_the_obstacle() {
     );
     // past the batch there is nothing
     assert_eq!(checker.first_contact(&b, 1), None);
+    // the check records the same contact (the evasive choice reads it)
+    let mut report = amble_feasibility::FeasibilityReport::default();
+    checker.check(&b, &w, 0.0, &mut report);
+    assert_eq!(report.first_contact, vec![Some(t)]);
+    assert!(report.per_candidate[0].contains(Reason::Collision));
+    assert_eq!(
+        checker.check_candidate_with_contact(&b, &w, 0),
+        (report.per_candidate[0], Some(t))
+    );
+    checker.check(&b, &world(vec![]), 0.0, &mut report);
+    assert_eq!(report.first_contact, vec![None]);
+    // a candidate that leaves the corridor records none, obstacle or not
+    let off = straight(1.0, 50.0);
+    let w = world(vec![fixed(circle(0.3), x_obstacle, 50.0)]);
+    checker.check(&off, &w, 0.0, &mut report);
+    assert!(report.per_candidate[0].contains(Reason::Collision));
+    assert_eq!(report.first_contact, vec![None]);
 }
 
 /// `Checks::from_set` is the inverse of `Checks::enabled`, over every set.
