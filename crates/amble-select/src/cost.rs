@@ -620,14 +620,7 @@ mod tests {
         // total is the lower bound) and is not; without a report the term
         // is always there
         let w = CostWeights::default();
-        let ctx = CostContext {
-            desired_speed: 1.0,
-            stop: None,
-            weights: &w,
-            ranking: Ranking::Peer,
-            goal: None,
-            t0: 0.0,
-        };
+        let ctx = peer_context(&w, None, 0.0);
         let report = |reasons: amble_feasibility::ReasonSet| amble_feasibility::FeasibilityReport {
             per_candidate: vec![reasons],
             ..amble_feasibility::FeasibilityReport::default()
@@ -658,6 +651,18 @@ mod tests {
         let best = crate::cost_every(&b, &ctx, Some((&field, radius)), None, &mut costs);
         assert_eq!(best, None);
         assert_eq!(costs[0], full);
+    }
+
+    /// The peer's ranking at 1 m/s, no stop.
+    fn peer_context(w: &CostWeights, goal: Option<GoalWindow>, t0: f64) -> CostContext<'_> {
+        CostContext {
+            desired_speed: 1.0,
+            stop: None,
+            weights: w,
+            ranking: Ranking::Peer,
+            goal,
+            t0,
+        }
     }
 
     /// A straight candidate at `d` along `y = d` from `s0`, 31 samples at
@@ -725,14 +730,7 @@ mod tests {
         assert!(goal_miss(&along(58.5, 0.84), 0, &window, 3.0).abs() < 1e-15);
         // the context adds it (desired speed 1 m/s over the 3 s horizon)
         let w = CostWeights::default();
-        let ctx = |goal| CostContext {
-            desired_speed: 1.0,
-            stop: None,
-            weights: &w,
-            ranking: Ranking::Peer,
-            goal,
-            t0: 0.0,
-        };
+        let ctx = |goal| peer_context(&w, goal, 0.0);
         let b = along(56.0, 0.84);
         let plain = ctx(None).terms(&b, 0, 0.0);
         let with = ctx(Some(window)).terms(&b, 0, 0.0);
@@ -792,14 +790,7 @@ mod tests {
         );
         // the context charges the larger of the two misses
         let w = CostWeights::default();
-        let ctx = CostContext {
-            desired_speed: 1.0,
-            stop: None,
-            weights: &w,
-            ranking: Ranking::Peer,
-            goal: Some(window),
-            t0: 1.5,
-        };
+        let ctx = peer_context(&w, Some(window), 1.5);
         let with = ctx.terms(&b, 0, 0.0);
         assert_relative_eq!(with.goal_miss, GOAL_MISS_COST * 4.0, epsilon = 1e-9);
     }
