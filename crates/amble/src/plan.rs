@@ -121,7 +121,9 @@ pub struct Plan {
     /// budget set), these, `reason_counts`, `feasible` and
     /// `kinematic_feasible` describe the fallback's unrefined set, whether
     /// or not it found a plan (`fallback` true), so an emergency cycle's
-    /// counts are the unrefined set's.
+    /// counts are the unrefined set's. When the refined winner passed the
+    /// goal by and the unrefined set was tried too, they describe the set
+    /// whose choice was kept.
     pub candidates: Vec<CandidateRecord>,
     /// Cost terms of the selected candidate.
     pub cost: CostTerms,
@@ -140,10 +142,12 @@ pub struct Plan {
     pub polish: Option<PolishRecord>,
     /// Whether the lateral motion was sampled as d(s).
     pub low_speed: bool,
-    /// The proposed method found no feasible refined candidate and chose
-    /// among its regulated candidates as sampled, unrefined (the
-    /// regulation-only selection, `Planner::plan_into`); `candidates` then
-    /// describe that unrefined set. Always `false` for the baseline.
+    /// The proposed method chose among its regulated candidates as
+    /// sampled, unrefined (the regulation-only selection,
+    /// `Planner::plan_into`): it found no feasible refined candidate, or
+    /// its refined winner passed the goal by and the unrefined choice
+    /// misses it less (`CostTerms::goal_miss`); `candidates` then describe
+    /// that unrefined set. Always `false` for the baseline.
     pub fallback: bool,
     /// Stage timing.
     pub timing: StageTiming,
