@@ -160,9 +160,10 @@ pub struct GoalWindow {
     /// Highest lateral offset inside the goal there, m.
     pub d_hi: f64,
     /// Smallest arc length `≤ s` from which on the normal crosses the goal
-    /// (to within [`GOAL_SCAN_STEP`]), m.
+    /// (to within [`GOAL_SCAN_STEP`]), m; `s` when `time` is `None`.
     pub entry: f64,
-    /// Largest arc length `≥ s` up to which the normal crosses the goal, m.
+    /// Largest arc length `≥ s` up to which the normal crosses the goal, m;
+    /// `s` when `time` is `None`.
     pub exit: f64,
     /// The goal's time window (absolute time, s); `None`: any time.
     pub time: Option<amble_world::Interval>,
@@ -176,10 +177,11 @@ pub const GOAL_SCAN_STEP: f64 = 0.05;
 /// `r(s) + d·n(s)` for `d` in steps of 5 cm across the corridor (and 1 m
 /// beyond each bound) are tested against the goal's shapes; at `s =
 /// s_goal`, the run of points inside that lies nearest to the reference
-/// (`d = 0`) gives `[d_lo, d_hi]`; `entry` and `exit` are where the normal
-/// stops crossing the goal before and after `s_goal`, found by bisection
-/// to within [`GOAL_SCAN_STEP`] (the goal taken as one stretch of the
-/// path). `None` for a survival goal, a goal without shapes (any position
+/// (`d = 0`) gives `[d_lo, d_hi]`; for a goal with a time window, `entry`
+/// and `exit` are where the normal stops crossing the goal before and
+/// after `s_goal`, found by bisection to within [`GOAL_SCAN_STEP`] (the
+/// goal taken as one stretch of the path; both `s_goal` without a window,
+/// where nothing reads them). `None` for a survival goal, a goal without shapes (any position
 /// past `s_goal`), a `s_goal` off the path, or shapes that the normal at
 /// `s_goal` does not cross.
 #[must_use]
@@ -212,12 +214,18 @@ pub fn goal_window(task: &Task, world: &World) -> Option<GoalWindow> {
         }
         inside
     };
+    // the stretch is only read with a time window (`deadline_miss`): the
+    // bisection's two dozen scans are skipped without one
+    let (entry, exit) = match goal.time {
+        Some(_) => (edge(s, 0.0), edge(s, length)),
+        None => (s, s),
+    };
     Some(GoalWindow {
         s,
         d_lo,
         d_hi,
-        entry: edge(s, 0.0),
-        exit: edge(s, length),
+        entry,
+        exit,
         time: goal.time,
     })
 }
@@ -436,8 +444,9 @@ mod tests {
             speed_limit: None,
             dt: 0.1,
         };
+        // with a time window (the stretch `[entry, exit]` is found only then)
         let with = |shapes: Vec<amble_world::Shape>, s_goal: f64| {
-            let mut tk = task(GoalKind::Region, s_goal, None, 1.0);
+            let mut tk = task(GoalKind::Region, s_goal, Some((3.5, 4.0)), 1.0);
             tk.goal.shapes = shapes;
             tk
         };
@@ -453,7 +462,17 @@ mod tests {
         // 5 cm point of the circle a little inside its ends)
         assert!((w.entry - 57.4).abs() <= 2.0 * GOAL_SCAN_STEP, "{w:?}");
         assert!((w.exit - 58.6).abs() <= 2.0 * GOAL_SCAN_STEP, "{w:?}");
-        assert_eq!(w.time, None);
+        let window = amble_world::Interval {
+            start: 3.5,
+            end: 4.0,
+        };
+        assert_eq!(w.time, Some(window));
+        // without a time window the same lateral run, no stretch
+        let mut untimed = with(vec![circle.clone()], 58.0);
+        untimed.goal.time = None;
+        let u = goal_window(&untimed, &world).expect("a window");
+        assert_eq!((u.d_lo, u.d_hi), (w.d_lo, w.d_hi));
+        assert_eq!((u.entry, u.exit, u.time), (58.0, 58.0, None));
         // a lane to the left of the path: 1.5 to 4.5 m, beyond the corridor
         let lane = amble_world::Shape::Rectangle {
             length: 20.0,
@@ -473,13 +492,7 @@ mod tests {
             center: [50.0, 0.0],
             orientation: 0.0,
         };
-        let mut timed = with(vec![long], 50.0);
-        let window = amble_world::Interval {
-            start: 3.5,
-            end: 4.0,
-        };
-        timed.goal.time = Some(window);
-        let w = goal_window(&timed, &world).expect("a window");
+        let w = goal_window(&with(vec![long], 50.0), &world).expect("a window");
         assert_eq!((w.entry, w.exit, w.time), (0.0, 100.0, Some(window)));
         // none: no shapes, a survival goal, a goal off the normal, off the path
         assert!(goal_window(&with(vec![], 58.0), &world).is_none());
