@@ -92,19 +92,30 @@ impl PathBlockage {
         self.extents.clear();
         self.extents.reserve(4 * world.obstacles.len());
         for o in &world.obstacles {
-            if let Some(st) = o.state_at(t0) {
-                let e = path_extent(world, o, &st, device.s, device.clearance);
+            // the extent at t0 is the first instant's too; its projection
+            // warm-starts the later ones (an agent moves a metre or two
+            // between instants, the device's own `s` may be tens away)
+            let first = o
+                .state_at(t0)
+                .map(|st| (st, path_extent(world, o, &st, device.s, device.clearance)));
+            if let Some((st, e)) = &first {
                 let tangent = world.reference.eval(e.s[0].max(0.0)).theta;
                 let along = st.velocity[0] * tangent.cos() + st.velocity[1] * tangent.sin();
                 if e.s[1] < device.rear && along <= device.s_d {
                     continue;
                 }
             }
+            let mut hint = first.map_or(device.s, |(_, e)| 0.5 * (e.s[0] + e.s[1]));
             for i in 0..=3 {
+                if let (0, Some((_, e))) = (i, first) {
+                    self.extents.push(e);
+                    continue;
+                }
                 let t = t0 + horizon * f64::from(i) / 3.0;
                 if let Some(st) = o.state_at(t) {
-                    self.extents
-                        .push(path_extent(world, o, &st, device.s, device.clearance));
+                    let e = path_extent(world, o, &st, hint, device.clearance);
+                    hint = 0.5 * (e.s[0] + e.s[1]);
+                    self.extents.push(e);
                 }
             }
         }
