@@ -146,6 +146,38 @@ impl Footprint {
         self.radius + self.margin()
     }
 
+    /// Whether the body-frame point `p` lies within `r ≥ 0` of the hull
+    /// (inside it, or at most `r` from its boundary): the distance from `p`
+    /// to the convex hull, `0` inside and the nearest edge's distance
+    /// outside, compared with `r`. The footprint meets a disc of radius
+    /// `ρ` centred at `p` under the margin `m` exactly when this holds
+    /// with `r = ρ + m` (the rounded polygon is the hull grown by `m`).
+    #[must_use]
+    pub fn within(&self, p: [f64; 2], r: f64) -> bool {
+        let v = &self.vertices;
+        let mut inside = true;
+        let mut near2 = f64::INFINITY;
+        let mut a = v[v.len() - 1];
+        for &b in v {
+            let e = [b[0] - a[0], b[1] - a[1]];
+            let w = [p[0] - a[0], p[1] - a[1]];
+            // counter-clockwise hull: p is outside edge ab when left of it fails
+            if e[0] * w[1] - e[1] * w[0] < 0.0 {
+                inside = false;
+            }
+            let l2 = e[0] * e[0] + e[1] * e[1];
+            let t = if l2 > 0.0 {
+                ((w[0] * e[0] + w[1] * e[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let (dx, dy) = (w[0] - t * e[0], w[1] - t * e[1]);
+            near2 = near2.min(dx * dx + dy * dy);
+            a = b;
+        }
+        inside || near2 <= r * r
+    }
+
     /// The inflated footprint's bounding circle (world centre, radius) and
     /// a world-frame box holding it (the box of its rotated body box), at
     /// `pose` with `(sn, cs) = (sin θ, cos θ)`.
@@ -634,9 +666,16 @@ impl CollisionWorld {
     }
 
     fn narrow(&self, footprint: &Footprint, fp_pose: &PPose, placed: &Placed) -> bool {
-        let shape = self.parts[placed.part as usize].shape.shape();
+        let shape = &self.parts[placed.part as usize].shape;
+        if let PartShape::Ball(ball) = shape {
+            // a disc (a pedestrian, a bollard): its centre within `r + m`
+            // of the hull, in closed form (parry's test of a ball against
+            // the rounded polygon runs GJK for the same answer)
+            let c = fp_pose.inverse_transform_point(placed.pose.translation);
+            return footprint.within([c.x, c.y], ball.radius + footprint.margin());
+        }
         // an unsupported pair cannot occur with these shapes; count it as a hit
-        intersection_test(fp_pose, footprint.inflated(), &placed.pose, shape)
+        intersection_test(fp_pose, footprint.inflated(), &placed.pose, shape.shape())
             .map_or(true, |r| r.intersecting)
     }
 }

@@ -226,3 +226,42 @@ proptest! {
         prop_assert_eq!(leaves, exact, "half {}x{} in ±{} at {}", half_l, half_w, w, lateral);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// The closed-form disc test of the narrow phase against parry's exact
+    /// test of a ball with the rounded footprint: random convex footprints
+    /// (hulls of 3–8 points, some with the body origin outside), margins,
+    /// discs and poses. Both say "meets" exactly when the disc's centre is
+    /// within `ρ + m` of the hull; away from that boundary they agree.
+    #[test]
+    fn the_disc_test_matches_parry_for_any_convex_footprint(
+        pts in prop::collection::vec((-1.5f64..2.5, -1.0f64..1.0), 3..9),
+        margin in 0.0f64..0.5,
+        rho in 0.0f64..1.0,
+        (x, y, theta) in (-4.0f64..4.0, -4.0f64..4.0, -3.2f64..3.2),
+    ) {
+        use amble_feasibility::Footprint;
+        use parry2d_f64::math::{Pose as PPose, Vector};
+        use parry2d_f64::query::{distance, intersection_test};
+        use parry2d_f64::shape::Ball;
+        let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
+        let Ok(fp) = Footprint::new(&vertices, margin) else {
+            return Ok(()); // a degenerate hull is refused, not tested here
+        };
+        prop_assume!(fp.polygon().points().len() >= 3);
+        let at = PPose::new(Vector::new(x, y), theta);
+        let ball = Ball::new(rho);
+        let origin = PPose::translation(0.0, 0.0);
+        // how far the disc is from touching the rounded footprint
+        let gap = distance(&origin, fp.polygon(), &at, &ball).unwrap().distance - margin;
+        prop_assume!(gap.abs() > 1e-7);
+        let parry = intersection_test(&origin, fp.inflated(), &at, &ball)
+            .unwrap()
+            .intersecting;
+        let mine = fp.within([x, y], rho + margin);
+        prop_assert_eq!(mine, parry, "gap {}", gap);
+        prop_assert_eq!(mine, gap < 0.0, "gap {}", gap);
+    }
+}
