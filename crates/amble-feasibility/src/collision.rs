@@ -13,7 +13,9 @@
 //! parts at that instant, then visits only the cells under the footprint's
 //! world box, keeps the parts whose box meets that box and the footprint's
 //! bounding circle, and runs [`parry2d_f64::query::intersection_test`] on
-//! the rest. The cost per query is the number of obstacle parts near the
+//! the rest, but for a disc: whether its centre lies within its radius
+//! plus the margin of the footprint's hull ([`Footprint::within`], the
+//! same answer in closed form where parry would run GJK). The cost per query is the number of obstacle parts near the
 //! device, not the number of obstacles; no buffer is reallocated once it
 //! has grown to a cycle's size.
 //!
