@@ -633,7 +633,10 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
 /// `amble-momentum` (2 539 lines after). `planner` went from 800 to 845
 /// with `Planner::second_look` (issue 11), wiring that runs the unrefined
 /// fallback when the refined winner misses the goal and keeps the set
-/// that misses it less. Raise one only for wiring or settings.
+/// that misses it less, and to 847 with the time budget's share of the
+/// conversion (issue 16: the deadline handed to
+/// `amble_sampling::to_cartesian_until`). Raise one only for wiring or
+/// settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
     ("config", 200),
     ("config_check", 240),
@@ -641,7 +644,7 @@ const FACADE_BUDGET: [(&str, usize); 10] = [
     ("error", 50),
     ("lib", 45),
     ("plan", 100),
-    ("planner", 845),
+    ("planner", 847),
     ("proposed", 470),
     ("session", 290),
     ("*", 2590),

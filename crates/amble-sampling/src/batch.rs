@@ -153,12 +153,18 @@ impl CandidateBatch {
     }
 
     /// Reserves room for `n` candidates of `samples` samples each, so that
-    /// filling up to that size does not allocate.
+    /// filling up to that size does not allocate; the room is written once
+    /// (zeros, then truncated back), so that the first fill does not pay
+    /// for faulting its pages in either (a planner's first cycle under a
+    /// time budget).
     pub fn reserve(&mut self, n: usize, samples: usize) {
         self.meta.reserve(n);
         self.converted.reserve(n);
         for v in self.per_sample_mut() {
             v.reserve(n * samples);
+            let len = v.len();
+            v.resize(v.capacity(), 0.0);
+            v.truncate(len);
         }
     }
 

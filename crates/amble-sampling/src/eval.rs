@@ -581,8 +581,40 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 /// path is evaluated once per longitudinal profile (rows of up to 64
 /// samples). Does nothing if `fill` was not called (`mode` is `None`).
 pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
+    to_cartesian_while(batch, path, || true);
+}
+
+/// [`to_cartesian_while`] until the instant `until` (`None`: every row),
+/// the clock read after every chunk; returns the rows converted.
+pub fn to_cartesian_until(
+    batch: &mut CandidateBatch,
+    path: &ReferencePath,
+    until: Option<std::time::Instant>,
+) -> usize {
+    to_cartesian_while(batch, path, || {
+        until.is_none_or(|u| std::time::Instant::now() < u)
+    })
+}
+
+/// Rows converted between two calls of `more` in [`to_cartesian_while`].
+pub const CONVERT_CHUNK: usize = 16;
+
+/// [`to_cartesian`] of the rows in order for as long as `more()` says so:
+/// asked after every [`CONVERT_CHUNK`] rows (the first chunk is always
+/// converted, so that a cycle has candidates to check and a region for
+/// its collision world).
+/// When it says no, the rows left are flagged `converted[c] = false`
+/// (their Cartesian values are whatever the batch held before: no check
+/// or cost may read them) and the number of rows converted is returned;
+/// all of them (`batch.len()`) when `more` never stopped it. For a time
+/// budget: `more` reads the clock.
+pub fn to_cartesian_while(
+    batch: &mut CandidateBatch,
+    path: &ReferencePath,
+    mut more: impl FnMut() -> bool,
+) -> usize {
     let Some(mode) = batch.mode else {
-        return;
+        return 0;
     };
     let ns = batch.samples;
     let inv_dt = 1.0 / batch.dt;
@@ -590,6 +622,10 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
     let mut cache = [Frame::ZERO; FRAME_CACHE];
     let mut cached: Option<usize> = None;
     for c in 0..batch.len() {
+        if c > 0 && c % CONVERT_CHUNK == 0 && !more() {
+            batch.converted[c..].fill(false);
+            return c;
+        }
         let base = c * ns;
         if cacheable
             && !cached.is_some_and(|b| same_bits(&batch.s[b..b + ns], &batch.s[base..base + ns]))
@@ -679,6 +715,7 @@ pub fn to_cartesian(batch: &mut CandidateBatch, path: &ReferencePath) {
         }
         batch.converted[c] = ok;
     }
+    batch.len()
 }
 
 /// Finite stand-in for a first sample that cannot be converted.

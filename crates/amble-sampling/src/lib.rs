@@ -37,8 +37,8 @@ pub use cluster::{
 };
 pub use error::{Error, Result};
 pub use eval::{
-    FrenetStart, MIN_LOW_SPEED_DISPLACEMENT, MIN_SPEED_FOR_S_DERIVATIVES,
+    CONVERT_CHUNK, FrenetStart, MIN_LOW_SPEED_DISPLACEMENT, MIN_SPEED_FOR_S_DERIVATIVES,
     SINGULAR_ONE_MINUS_KAPPA_D, fill, low_speed_cartesian_at, row_frenet, time_cartesian_at,
-    to_cartesian,
+    to_cartesian, to_cartesian_until, to_cartesian_while,
 };
 pub use poly::{Quartic, Quintic};

@@ -180,7 +180,9 @@ pub fn cheapest_feasible(mut lazy: Lazy<'_>, costs: &[CostTerms]) -> Option<(usi
 /// as without a budget) or at the deadline (returning the best found: late
 /// by at most one candidate's work); the second value says whether the
 /// deadline cut it. Candidates never reached keep an infinite cost and
-/// count as unchecked.
+/// count as unchecked; so does a candidate the batch has not converted
+/// (`converted[c]` false: past the budget's share of the conversion, or
+/// singular), which is skipped.
 pub fn budgeted_selection(
     mut lazy: Lazy<'_>,
     costs: &mut [CostTerms],
@@ -206,6 +208,13 @@ pub fn budgeted_selection(
             break;
         }
         reached = n + 1;
+        if !lazy.batch.converted[i] {
+            // not converted (within the budget, or singular): its costs read
+            // no Cartesian values of this cycle, and it cannot be chosen
+            costs[i].prediction = f64::INFINITY;
+            costs[i].total = f64::INFINITY;
+            continue;
+        }
         let pred = field.cost(lazy.batch, i, radius);
         let terms = &mut costs[i];
         // the total as `CostContext::terms` forms it (+ w·P last)

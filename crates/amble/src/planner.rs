@@ -342,7 +342,13 @@ impl Planner {
         self.candidates(&mut cycle, state, world, previous);
         let refined = self.refine(&mut cycle, state, world, previous);
         let t = Instant::now();
-        amble_sampling::to_cartesian(&mut self.batch, &world.reference);
+        // under a budget, at most half the time left: the rows past it are
+        // flagged unconverted, never checked nor chosen
+        let half = cycle
+            .deadline
+            .map(|d| t + d.saturating_duration_since(t) / 2);
+        let done = amble_sampling::to_cartesian_until(&mut self.batch, &world.reference, half);
+        cycle.budget_cut |= done < self.batch.len();
         cycle.timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
         self.last_conversion_s = t.elapsed().as_secs_f64();
         self.check(&mut cycle, state, world);

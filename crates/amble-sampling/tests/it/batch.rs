@@ -399,3 +399,48 @@ proptest! {
         prop_assert_eq!(start.time_form(), low.to_time_form());
     }
 }
+
+/// The budget's partial conversion: stopped after its first chunk, the
+/// rows converted are bit for bit those of the whole conversion, the rest
+/// are flagged unconverted, and never asked to stop it converts every row
+/// as `to_cartesian` does.
+#[test]
+fn a_partial_conversion_converts_whole_chunks_in_order_and_flags_the_rest() {
+    use amble_sampling::{CONVERT_CHUNK, to_cartesian_while};
+    let path = wavy();
+    for mode in [LateralMode::LowSpeed, LateralMode::HighSpeed] {
+        let whole = filled(mode, &start(), &path);
+        let cfg = SamplingConfig::default();
+        let specs = baseline_specs(&cfg, &start());
+        let mut part = CandidateBatch::default();
+        fill(&mut part, cfg.grid(), &start(), &specs, mode).unwrap();
+        // stop at the second question: two chunks
+        let mut asked = 0;
+        let n = to_cartesian_while(&mut part, &path, || {
+            asked += 1;
+            asked < 2
+        });
+        assert_eq!(n, 2 * CONVERT_CHUNK, "{mode:?}");
+        assert_eq!(asked, 2);
+        assert!(part.converted[..n].iter().all(|&ok| ok));
+        assert!(part.converted[n..].iter().all(|&ok| !ok));
+        let rows = 0..whole.row(n - 1).end;
+        for (a, b) in [
+            (&part.x, &whole.x),
+            (&part.theta, &whole.theta),
+            (&part.kappa_dot, &whole.kappa_dot),
+            (&part.v, &whole.v),
+        ] {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a[rows.clone()]), bits(&b[rows.clone()]), "{mode:?}");
+        }
+        // never stopped: the whole conversion
+        let mut all = CandidateBatch::default();
+        fill(&mut all, cfg.grid(), &start(), &specs, mode).unwrap();
+        assert_eq!(to_cartesian_while(&mut all, &path, || true), all.len());
+        assert_eq!(all.converted, whole.converted);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&all.y), bits(&whole.y));
+        assert_eq!(bits(&all.a), bits(&whole.a));
+    }
+}
