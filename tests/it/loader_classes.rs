@@ -112,12 +112,46 @@ fn a_parked_van_is_passed_in_the_other_lane() {
         "<lineMarking>solid</lineMarking>",
         1,
     );
+    // the shared bound marked solid by the neighbour (lanelet 2) alone,
+    // with the route lanelet's own marking dashed or left out: maps often
+    // mark a shared bound on one of its two lanelets only
+    let dashed = "<lineMarking>dashed</lineMarking>";
+    let second = {
+        let first = xml.find(dashed).expect("lanelet 1's marking") + dashed.len();
+        first + xml[first..].find(dashed).expect("lanelet 2's marking")
+    };
+    let theirs_solid = format!(
+        "{}<lineMarking>solid</lineMarking>{}",
+        &xml[..second],
+        &xml[second + dashed.len()..]
+    );
+    let only_theirs = theirs_solid.replacen(dashed, "", 1);
+    assert_ne!(theirs_solid, xml);
+    assert_ne!(only_theirs, theirs_solid);
     let off = LoadOptions {
         overtake_lead: 0.0,
         ..LoadOptions::default()
     };
-    for closed in [load(&solid, &LoadOptions::default()), load(&xml, &off)] {
-        assert!((left_at(&closed, 60.0) - 1.75).abs() < 1e-6);
+    for (what, closed) in [
+        (
+            "solid on the route's lanelet",
+            load(&solid, &LoadOptions::default()),
+        ),
+        (
+            "solid on the neighbour's",
+            load(&theirs_solid, &LoadOptions::default()),
+        ),
+        (
+            "solid on the neighbour's alone",
+            load(&only_theirs, &LoadOptions::default()),
+        ),
+        ("lead 0", load(&xml, &off)),
+    ] {
+        assert!(
+            (left_at(&closed, 60.0) - 1.75).abs() < 1e-6,
+            "{what}: left bound {}",
+            left_at(&closed, 60.0)
+        );
     }
     // the van's own lane only: no room where nothing stands in it
     let empty = {

@@ -373,11 +373,24 @@ pub fn from_commonroad_str_with(
             half_width,
         });
     }
-    // static obstacles' outlines: where one stands in the corridor, the
-    // route may borrow the opposite lane to pass it
+    // the ego vehicle recorded among the obstacles (files made for
+    // criticality metrics): at the planning problem's initial state
+    let half_step = 0.5 * parsed.dt;
+    let is_ego = |ob: &commonroad::FileObstacle| {
+        ob.initial.is_some_and(|(t, pose)| {
+            (t - problem.t0).abs() < half_step
+                && (pose.x - start[0]).hypot(pose.y - start[1]) <= EGO_POSITION_TOL
+                && amble_path::wrap_angle(pose.theta - problem.initial.theta).abs()
+                    <= EGO_HEADING_TOL
+        })
+    };
+    // static obstacles' outlines, the recorded ego's not among them: where
+    // one stands in the corridor, the route may borrow the opposite lane
+    // to pass it
     let statics: Vec<Vec<[f64; 2]>> = parsed
         .obstacles
         .iter()
+        .filter(|ob| !is_ego(ob))
         .flat_map(|ob| &ob.parts)
         .filter_map(|o| match &o.motion {
             amble_world::Motion::Static(pose) => Some((o, *pose)),
@@ -463,15 +476,8 @@ pub fn from_commonroad_str_with(
         .map(|&i| parsed.lanelets[i].id)
         .collect();
     let (mut obstacles, mut excluded_obstacles) = (Vec::new(), Vec::new());
-    let half_step = 0.5 * parsed.dt;
     for ob in parsed.obstacles {
-        let ego = ob.initial.is_some_and(|(t, pose)| {
-            (t - problem.t0).abs() < half_step
-                && (pose.x - start[0]).hypot(pose.y - start[1]) <= EGO_POSITION_TOL
-                && amble_path::wrap_angle(pose.theta - problem.initial.theta).abs()
-                    <= EGO_HEADING_TOL
-        });
-        if ego {
+        if is_ego(&ob) {
             excluded_obstacles.push(ExcludedObstacle {
                 id: ob.id,
                 reason: ExclusionReason::RecordedEgo,

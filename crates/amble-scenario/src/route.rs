@@ -415,24 +415,40 @@ fn geometry(
         let mut seen: HashSet<usize> = route.iter().map(|r| r.0).collect();
         for &(i, _) in route {
             let l = &lanelets[i];
-            let sides = [
-                (l.adjacent_left, &l.left_marking),
-                (l.adjacent_right, &l.right_marking),
-            ];
-            for (adj, marking) in sides {
+            let sides = [(l.adjacent_left, true), (l.adjacent_right, false)];
+            for (adj, left) in sides {
                 let Some((adj, &j)) = adj.and_then(|a| index.get(&a.id).map(|j| (a, j))) else {
                     continue;
                 };
-                if !seen.insert(j) {
+                if seen.contains(&j) {
                     continue;
                 }
                 let n = &lanelets[j];
                 if adj.same_direction {
+                    seen.insert(j);
                     adjacent.push(Strip {
                         left: (&n.left[..]).into(),
                         right: (&n.right[..]).into(),
                     });
-                } else if opts.overtake_lead > 0.0 && !is_solid(marking.as_deref()) {
+                    continue;
+                }
+                // the shared bound, as each lanelet records it: an
+                // opposite-direction neighbour has it on the same side
+                // (its left bound is the route lanelet's left one, walked
+                // the other way); maps often mark it on only one of the
+                // two, so it is solid when either says so
+                let (mine, theirs) = if left {
+                    (&l.left_marking, &n.left_marking)
+                } else {
+                    (&l.right_marking, &n.right_marking)
+                };
+                if opts.overtake_lead > 0.0
+                    && !is_solid(mine.as_deref())
+                    && !is_solid(theirs.as_deref())
+                {
+                    // joined once; one turned down here may still be
+                    // joined from another route lanelet with a broken bound
+                    seen.insert(j);
                     // seen from the route, its left bound is on the right
                     opposite.push(Strip {
                         left: (&n.right[..]).into(),
