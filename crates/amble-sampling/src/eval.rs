@@ -219,7 +219,8 @@ pub fn fill(
     batch.dt = grid.dt;
     batch.mode = Some(mode);
     // No clear-and-zero: every Frenet value is overwritten below and every
-    // Cartesian value by `to_cartesian`, so only growth is initialised.
+    // Cartesian value by `to_cartesian` (a row a budget leaves unconverted
+    // is flagged, never read), so only growth is initialised.
     batch.meta.clear();
     batch.converted.clear();
     batch.resize(specs.len(), ns);

@@ -182,7 +182,8 @@ pub fn cheapest_feasible(mut lazy: Lazy<'_>, costs: &[CostTerms]) -> Option<(usi
 /// deadline cut it. Candidates never reached keep an infinite cost and
 /// count as unchecked; so does a candidate the batch has not converted
 /// (`converted[c]` false: past the budget's share of the conversion, or
-/// singular), which is skipped.
+/// singular), which never enters the order: its lower bound may read
+/// Cartesian values of an earlier cycle.
 pub fn budgeted_selection(
     mut lazy: Lazy<'_>,
     costs: &mut [CostTerms],
@@ -191,6 +192,12 @@ pub fn budgeted_selection(
     deadline: Instant,
 ) -> (Option<(usize, f64)>, bool) {
     let (field, radius) = prediction;
+    for (terms, &converted) in costs.iter_mut().zip(&lazy.batch.converted) {
+        if !converted {
+            terms.prediction = f64::INFINITY;
+            terms.total = f64::INFINITY;
+        }
+    }
     lazy.sort(costs);
     let mut best: Option<(usize, f64)> = None;
     let mut cut = false;
@@ -208,13 +215,6 @@ pub fn budgeted_selection(
             break;
         }
         reached = n + 1;
-        if !lazy.batch.converted[i] {
-            // not converted (within the budget, or singular): its costs read
-            // no Cartesian values of this cycle, and it cannot be chosen
-            costs[i].prediction = f64::INFINITY;
-            costs[i].total = f64::INFINITY;
-            continue;
-        }
         let pred = field.cost(lazy.batch, i, radius);
         let terms = &mut costs[i];
         // the total as `CostContext::terms` forms it (+ w·P last)
@@ -236,4 +236,133 @@ pub fn budgeted_selection(
         costs[i].total = f64::INFINITY;
     }
     (best, cut)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use amble_feasibility::FeasibilityConfig;
+    use amble_path::ReferencePath;
+    use amble_sampling::{CandidateSpec, FrenetStart, LateralMode, Longitudinal, SamplingConfig};
+    use amble_world::{Corridor, SurfaceProfile};
+
+    /// 40 candidates on an empty straight walkway, converted only as far
+    /// as the first chunk (a budget's share of the conversion ran out).
+    fn partly_converted() -> (World, Checker, CandidateBatch) {
+        let device = amble_device::bundled_walker();
+        let world = World {
+            name: "empty".into(),
+            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
+            corridor: Corridor::constant(-2.0, 2.0).unwrap(),
+            obstacles: Vec::new(),
+            surface: SurfaceProfile::default(),
+            speed_limit: None,
+            dt: 0.1,
+        };
+        let sampling = SamplingConfig::default();
+        let start = FrenetStart {
+            s: 0.0,
+            s_d: 1.0,
+            ..FrenetStart::default()
+        };
+        let specs: Vec<CandidateSpec> = (0..40)
+            .map(|k| CandidateSpec {
+                t_end: sampling.horizon,
+                longitudinal: Longitudinal::VelocityKeeping {
+                    s_d1: 1.0,
+                    s_dd1: 0.0,
+                },
+                d_end: -0.2 + 0.01 * f64::from(k),
+                index: [0; 3],
+            })
+            .collect();
+        let mut batch = CandidateBatch::default();
+        amble_sampling::fill(
+            &mut batch,
+            sampling.grid(),
+            &start,
+            &specs,
+            LateralMode::LowSpeed,
+        )
+        .unwrap();
+        let done = amble_sampling::to_cartesian_while(&mut batch, &world.reference, || false);
+        assert_eq!(done, amble_sampling::CONVERT_CHUNK);
+        let mut checker = Checker::new(FeasibilityConfig::default(), &device).unwrap();
+        checker.prepare(&batch, &world, 0.0);
+        (world, checker, batch)
+    }
+
+    /// The winner and whether the deadline cut the selection; the report
+    /// and the checked flags it filled.
+    type Selected = ((Option<(usize, f64)>, bool), FeasibilityReport, Vec<bool>);
+
+    fn select(
+        world: &World,
+        checker: &Checker,
+        batch: &CandidateBatch,
+        costs: &mut [CostTerms],
+        deadline: Instant,
+    ) -> Selected {
+        let mut report = FeasibilityReport::default();
+        report.per_candidate.resize(batch.len(), Default::default());
+        let mut checked = vec![false; batch.len()];
+        let mut order = Vec::new();
+        let mut field = PredictionField::default();
+        field.build_near(
+            world,
+            0.0,
+            0.1,
+            batch.samples,
+            [0.0, 0.0],
+            &crate::cost::PredictionConfig::default(),
+            None,
+        );
+        let lazy = Lazy {
+            checker,
+            batch,
+            world,
+            hard_end: 40.0,
+            report: &mut report,
+            checked: &mut checked,
+            order: &mut order,
+        };
+        let found = budgeted_selection(lazy, costs, (&field, 0.5), 1.0, deadline);
+        (found, report, checked)
+    }
+
+    #[test]
+    fn unconverted_candidates_are_never_checked_nor_chosen() {
+        let (world, checker, batch) = partly_converted();
+        let n = batch.len();
+        let chunk = amble_sampling::CONVERT_CHUNK;
+        // the unconverted rows the cheapest by their (stale) lower bounds
+        let mut costs: Vec<CostTerms> = (0..n)
+            .map(|i| CostTerms {
+                total: if i < chunk { 1.0 + i as f64 } else { 0.0 },
+                ..CostTerms::default()
+            })
+            .collect();
+        let later = Instant::now() + std::time::Duration::from_secs(60);
+        let ((best, cut), report, checked) = select(&world, &checker, &batch, &mut costs, later);
+        assert!(!cut);
+        // the cheapest converted one: every converted one is feasible here
+        assert_eq!(best, Some((0, 1.0)));
+        assert!(checked[0] && report.per_candidate[0].is_empty());
+        for i in chunk..n {
+            assert!(!batch.converted[i]);
+            assert!(!checked[i], "row {i} checked");
+            assert!(costs[i].total.is_infinite(), "row {i}");
+        }
+        // the bound ended it at the winner: the dearer converted rows are
+        // not checked either, and their total is unknown
+        assert!((1..chunk).all(|i| !checked[i] && costs[i].total.is_infinite()));
+
+        // a deadline already passed: nothing checked, nothing chosen
+        let mut costs = vec![CostTerms::default(); n];
+        let ((best, cut), _, checked) =
+            select(&world, &checker, &batch, &mut costs, Instant::now());
+        assert!(cut && best.is_none());
+        assert!(checked.iter().all(|c| !c));
+        assert!(costs.iter().all(|c| c.total.is_infinite()));
+    }
 }

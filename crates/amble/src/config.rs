@@ -194,8 +194,11 @@ pub struct PlannerConfig {
     /// prediction cost and checks in ascending order of the cost without
     /// it (a lower bound: that term is ≥ 0) and stops at the budget,
     /// skips the refinement and the polish when their last measured time
-    /// does not fit, converts the candidates for at most half the time
-    /// left (those past it are never checked), and returns the best
+    /// does not fit, converts the candidates for about half the time left
+    /// (at least one chunk of
+    /// [`CONVERT_CHUNK`](amble_sampling::CONVERT_CHUNK) rows, the clock
+    /// read between chunks; those past it are never checked), and returns
+    /// the best
     /// feasible candidate found, or the
     /// emergency stop; [`Plan::budget_cut`](crate::Plan::budget_cut) says
     /// whether the budget cut the cycle short. Not in the configuration
