@@ -30,16 +30,26 @@ fn load(rel: &str) -> Scenario {
     amble::scenario::load(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// Closed loop over `steps` cycles of `sc`; returns, for each cycle after
+/// One warm cycle: heap allocations counted, whether the polish ran
+/// clarabel, and whether the plan is the unrefined set's choice
+/// (`Plan::fallback`: the emergency fallback or the second look for the
+/// goal, both of which swap or refill the candidate set).
+#[derive(Debug, Clone, Copy)]
+struct Warm {
+    allocations: usize,
+    qp: bool,
+    fallback: bool,
+}
+
+/// Closed loop over `steps` cycles of `sc`; returns each cycle after
 /// the first two (the first fills the buffers; the second is the first
-/// with a previous plan), the heap allocations counted and whether the
-/// polish ran clarabel.
+/// with a previous plan).
 fn allocations_per_cycle(
     sc: &Scenario,
     config: PlannerConfig,
     device: DeviceModel,
     steps: usize,
-) -> Vec<(usize, bool)> {
+) -> Vec<Warm> {
     let mut planner = Planner::new(config, device).expect("planner");
     let dt = planner.config().sampling.dt;
     let mut t = sc.task.t0;
@@ -63,8 +73,11 @@ fn allocations_per_cycle(
             .expect("cycle");
         let stats = region.change();
         if step >= 2 {
-            let qp = out.polish.as_ref().is_some_and(|p| p.iterations > 0);
-            counts.push((stats.allocations + stats.reallocations, qp));
+            counts.push(Warm {
+                allocations: stats.allocations + stats.reallocations,
+                qp: out.polish.as_ref().is_some_and(|p| p.iterations > 0),
+                fallback: out.fallback,
+            });
         }
         assert!(!out.trajectory.is_empty(), "{}: empty plan", sc.name);
         std::mem::swap(&mut previous, &mut out);
@@ -88,30 +101,44 @@ fn a_warm_cycle_allocates_nothing() {
     let walkway = load("walkway/corridor_pedestrians.toml");
     let junction = load("commonroad/ZAM_Tjunction-1_100_T-1.xml");
     let statics = load("commonroad/scenario2.xml");
+    // a parked car and a goal with a time window: the proposed method's
+    // second look for the goal takes the unrefined set there (asserted
+    // below), swapping in the planner's second set of buffers
+    let deadline = {
+        let path = format!(
+            "{}/commonroad/deadline_lane_return.xml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        amble::scenario::load(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+    };
     let cases = [
-        (&walkway, amble::device::bundled_walker()),
-        (&junction, amble::device::bundled_vehicle()),
-        (&statics, amble::device::bundled_vehicle()),
+        (&walkway, amble::device::bundled_walker(), 25),
+        (&junction, amble::device::bundled_vehicle(), 25),
+        (&statics, amble::device::bundled_vehicle(), 25),
+        (&deadline, amble::device::bundled_vehicle(), 40),
     ];
     let mut failures = Vec::new();
-    let (mut warm, mut with_qp) = (0, 0);
+    let (mut warm, mut with_qp, mut second_looks) = (0, 0, 0);
     for method in [Method::Baseline, Method::Proposed] {
-        for (sc, device) in &cases {
+        for (sc, device, steps) in &cases {
             for polish in [true, false] {
                 if !polish && method == Method::Baseline {
                     continue;
                 }
                 let mut config = PlannerConfig::for_method(method);
                 config.polish = polish;
-                let counts = allocations_per_cycle(sc, config, device.clone(), 25);
-                assert_eq!(counts.len(), 23);
+                let counts = allocations_per_cycle(sc, config, device.clone(), *steps);
+                assert_eq!(counts.len(), steps - 2);
                 warm += counts.len();
-                with_qp += counts.iter().filter(|(_, qp)| *qp).count();
+                with_qp += counts.iter().filter(|c| c.qp).count();
+                if std::ptr::eq(*sc, &deadline) && method == Method::Proposed {
+                    second_looks += counts.iter().filter(|c| c.fallback).count();
+                }
                 // Zero in every warm cycle that did not run clarabel, also on
                 // the T-junction, where cars enter the collision region
                 // during the run (its bin buffer is reserved for every
                 // obstacle from the first cycle on).
-                if counts.iter().any(|&(n, qp)| n > 0 && !qp) {
+                if counts.iter().any(|c| c.allocations > 0 && !c.qp) {
                     failures.push(format!(
                         "{} {} (polish {polish}): {counts:?}",
                         sc.name,
@@ -122,6 +149,10 @@ fn a_warm_cycle_allocates_nothing() {
         }
     }
     eprintln!("{with_qp} of {warm} warm cycles ran the polish QP (clarabel)");
+    assert!(
+        second_looks > 0,
+        "deadline_lane_return: the proposed method never took its unrefined set"
+    );
     assert!(
         failures.is_empty(),
         "allocations per warm cycle:\n{}",

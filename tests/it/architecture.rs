@@ -635,7 +635,13 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
 /// fallback when the refined winner misses the goal and keeps the set
 /// that misses it less, and to 847 with the time budget's share of the
 /// conversion (issue 16: the deadline handed to
-/// `amble_sampling::to_cartesian_until`). Raise one only for wiring or
+/// `amble_sampling::to_cartesian_until`), and to 872 (the facade 2 590 ->
+/// 2 612) with buffers: the second look's set reserved like the cycle's
+/// own (`KeptSet::with_capacity`), the polish record's string kept across
+/// cycles without a polish (`Planner::stash_polish`), and the
+/// conversion's time scaled to the whole batch when a budget cut it: a
+/// warm cycle that takes the second look allocated before (`tests/alloc`
+/// now runs `deadline_lane_return.xml`). Raise one only for wiring or
 /// settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
     ("config", 200),
@@ -644,10 +650,10 @@ const FACADE_BUDGET: [(&str, usize); 10] = [
     ("error", 50),
     ("lib", 45),
     ("plan", 100),
-    ("planner", 847),
+    ("planner", 872),
     ("proposed", 470),
     ("session", 290),
-    ("*", 2590),
+    ("*", 2612),
 ];
 
 /// Longest function the facade may hold, lines (issue 14: "no function

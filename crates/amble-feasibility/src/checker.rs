@@ -43,6 +43,17 @@ pub struct FeasibilityReport {
 }
 
 impl FeasibilityReport {
+    /// An empty report with room for `n` candidates, so that a check of a
+    /// batch up to that size does not allocate.
+    #[must_use]
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            per_candidate: Vec::with_capacity(n),
+            first_contact: Vec::with_capacity(n),
+            ..Self::default()
+        }
+    }
+
     /// Empties the report, keeping its allocation.
     pub fn clear(&mut self) {
         self.per_candidate.clear();

@@ -81,8 +81,12 @@ pub struct CandidateBatch {
     /// Per candidate: what it was sampled from.
     pub meta: Vec<CandidateMeta>,
     /// Per candidate: the Frenet → Cartesian conversion succeeded at every
-    /// sample (false where `1 − κr d ≤ 1e-6` or a value is not finite; the
-    /// row's Cartesian values are then finite placeholders).
+    /// sample (false where `1 − κr d ≤ 1e-6` or a value is not finite: the
+    /// row's Cartesian values are then finite placeholders; also false for
+    /// a row a time budget left unconverted
+    /// ([`to_cartesian_while`](crate::to_cartesian_while)): its Cartesian
+    /// values are then whatever the batch held before, and no check or
+    /// cost may read them).
     pub converted: Vec<bool>,
     /// s, m.
     pub s: Vec<f64>,
@@ -150,6 +154,14 @@ impl CandidateBatch {
         for v in self.per_sample_mut() {
             v.clear();
         }
+    }
+
+    /// An empty batch with the room of [`reserve`](Self::reserve).
+    #[must_use]
+    pub fn with_capacity(n: usize, samples: usize) -> Self {
+        let mut batch = Self::default();
+        batch.reserve(n, samples);
+        batch
     }
 
     /// Reserves room for `n` candidates of `samples` samples each, so that

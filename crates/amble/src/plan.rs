@@ -142,12 +142,14 @@ pub struct Plan {
     pub polish: Option<PolishRecord>,
     /// Whether the lateral motion was sampled as d(s).
     pub low_speed: bool,
-    /// The proposed method chose among its regulated candidates as
-    /// sampled, unrefined (the regulation-only selection,
-    /// `Planner::plan_into`): it found no feasible refined candidate, or
-    /// its refined winner passed the goal by and the unrefined choice
-    /// misses it less (`CostTerms::goal_miss`); `candidates` then describe
-    /// that unrefined set. Always `false` for the baseline.
+    /// A refining method (the proposed one, or the momentum-only
+    /// ablation) chose among its regulated candidates as sampled,
+    /// unrefined (the regulation-only selection, `Planner::plan_into`): it
+    /// found no feasible refined candidate, or its refined winner passed
+    /// the goal by and the unrefined choice misses it less
+    /// (`CostTerms::goal_miss`); `candidates` then describe that unrefined
+    /// set. Always `false` for the baseline and the regulation-only
+    /// ablation.
     pub fallback: bool,
     /// Stage timing.
     pub timing: StageTiming,

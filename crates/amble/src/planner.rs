@@ -39,7 +39,7 @@ pub struct Planner {
     report: FeasibilityReport,
     scratch_report: FeasibilityReport,
     /// The refined set, kept aside while [`Self::second_look`] tries the
-    /// unrefined one (empty until then).
+    /// unrefined one (reserved as the cycle's own buffers are).
     kept: KeptSet,
     prediction: PredictionField,
     /// The candidates' swept region of this cycle (the prediction cost's
@@ -67,6 +67,9 @@ pub struct Planner {
     last_refinement_s: Option<f64>,
     last_polish_s: Option<f64>,
     last_conversion_s: f64,
+    /// Polish records a cycle without a polish took from the caller's
+    /// plan ([`Self::stash_polish`]).
+    spare_polish: Vec<PolishRecord>,
     /// The pool of [`PlannerConfig::threads`] (`None`: one thread, the
     /// caller's).
     pool: Option<rayon::ThreadPool>,
@@ -125,8 +128,13 @@ impl Planner {
         let momentum = crate::proposed::Proposed::new(&config, &device)?;
         let capacity = config.max_candidates();
         let samples = config.sampling.grid().samples();
-        let mut batch = CandidateBatch::default();
-        batch.reserve(capacity, samples);
+        // the cycle's own set, and the one kept aside by the second look
+        let KeptSet {
+            batch,
+            report,
+            costs,
+            checked,
+        } = KeptSet::with_capacity(capacity, samples);
         let pool = if config.threads == 1 {
             None
         } else {
@@ -142,7 +150,7 @@ impl Planner {
             pool,
             terminals: Vec::with_capacity(capacity),
             terminal_scratch: TerminalScratch::default(),
-            checked: Vec::with_capacity(capacity),
+            checked,
             order: Vec::with_capacity(capacity),
             stop_times: Vec::with_capacity(config.sampling.terminal_times().len()),
             capacity,
@@ -150,16 +158,12 @@ impl Planner {
             batch,
             scratch: CandidateBatch::default(),
             specs: Vec::with_capacity(capacity),
-            report: FeasibilityReport {
-                per_candidate: Vec::with_capacity(capacity),
-                first_contact: Vec::with_capacity(capacity),
-                ..FeasibilityReport::default()
-            },
+            report,
             scratch_report: FeasibilityReport::default(),
-            kept: KeptSet::default(),
+            kept: KeptSet::with_capacity(capacity, samples),
             prediction: PredictionField::default(),
             swept: amble_feasibility::SweptRegion::default(),
-            costs: Vec::with_capacity(capacity),
+            costs,
             r_ep: Vec::with_capacity(capacity),
             sampled_end: Vec::with_capacity(capacity),
             momentum,
@@ -167,6 +171,7 @@ impl Planner {
             last_refinement_s: None,
             last_polish_s: None,
             last_conversion_s: 0.0,
+            spare_polish: Vec::with_capacity(2),
             config,
             device,
         })
@@ -349,8 +354,12 @@ impl Planner {
             .map(|d| t + d.saturating_duration_since(t) / 2);
         let done = amble_sampling::to_cartesian_until(&mut self.batch, &world.reference, half);
         cycle.budget_cut |= done < self.batch.len();
-        cycle.timing.conversion_us = t.elapsed().as_secs_f64() * 1e6;
-        self.last_conversion_s = t.elapsed().as_secs_f64();
+        let elapsed = t.elapsed().as_secs_f64();
+        cycle.timing.conversion_us = elapsed * 1e6;
+        // what the whole batch would have taken: a conversion cut short by
+        // the budget must not make the next cycle's refinement look as if
+        // it fitted (a smaller guess, a shorter conversion, a smaller guess)
+        self.last_conversion_s = elapsed * self.batch.len().max(1) as f64 / done.max(1) as f64;
         self.check(&mut cycle, state, world);
         let mut best = self.select(&mut cycle, state, world);
         // every candidate failed: keep the one that collides latest, for a
@@ -382,6 +391,7 @@ impl Planner {
                 self.finish_selected(&mut cycle, winner, state, world, out);
             }
             None => {
+                self.stash_polish(previous_polish);
                 out.status = PlanStatus::Emergency;
                 out.selected = None;
                 out.cost = CostTerms::default();
@@ -765,7 +775,8 @@ impl Planner {
         );
     }
 
-    /// The proposed method's second look at its regulated set as sampled
+    /// A refining method's second look (the proposed method's, and the
+    /// momentum-only ablation's) at its regulated set as sampled
     /// (chosen as the regulation-only method chooses), when the refinement
     /// left nothing feasible or its winner passes the destination by
     /// (`CostTerms::goal_miss` > 0): the refinement keeps consecutive plans
@@ -945,6 +956,7 @@ impl Planner {
         // a refinement skipped for the budget, or a fallback to the
         // unrefined set, leaves nothing to polish
         if polishes && polish_fits && refined && !out.fallback {
+            let previous_polish = previous_polish.or_else(|| self.spare_polish.pop());
             let t = Instant::now();
             out.polish = Some(self.momentum.polish(
                 &mut self.batch,
@@ -963,6 +975,22 @@ impl Planner {
             ));
             cycle.timing.polish_us = t.elapsed().as_secs_f64() * 1e6;
             self.last_polish_s = Some(t.elapsed().as_secs_f64());
+        } else {
+            self.stash_polish(previous_polish);
+        }
+    }
+
+    /// Keeps a polish record that a cycle without a polish took from the
+    /// caller's plan, for the next polish to reuse its status string: the
+    /// two plans of a closed loop alternate, and after a run of cycles
+    /// without a polish (fallbacks, emergencies) neither would hold one,
+    /// so the next two polishes would each allocate a string. Kept up to
+    /// the reserved room (two), dropped beyond it.
+    fn stash_polish(&mut self, record: Option<PolishRecord>) {
+        if let Some(r) = record
+            && self.spare_polish.len() < self.spare_polish.capacity()
+        {
+            self.spare_polish.push(r);
         }
     }
 
@@ -1000,6 +1028,19 @@ struct KeptSet {
     report: FeasibilityReport,
     costs: Vec<CostTerms>,
     checked: Vec<bool>,
+}
+
+impl KeptSet {
+    /// Buffers reserved as the planner's own are, so that the first second
+    /// look of a run (which swaps them in) grows none of them.
+    fn with_capacity(capacity: usize, samples: usize) -> Self {
+        Self {
+            batch: CandidateBatch::with_capacity(capacity, samples),
+            report: FeasibilityReport::with_capacity(capacity),
+            costs: Vec::with_capacity(capacity),
+            checked: Vec::with_capacity(capacity),
+        }
+    }
 }
 
 /// What the stages of one cycle share ([`Planner::plan_into`]).
