@@ -247,10 +247,10 @@ proptest! {
         use parry2d_f64::query::{distance, intersection_test};
         use parry2d_f64::shape::Ball;
         let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
-        let Ok(fp) = Footprint::new(&vertices, margin) else {
-            return Ok(()); // a degenerate hull is refused, not tested here
-        };
-        prop_assume!(fp.polygon().points().len() >= 3);
+        let fp = Footprint::new(&vertices, margin);
+        // a degenerate hull is refused, not tested here
+        prop_assume!(fp.is_ok());
+        let fp = fp.unwrap();
         let at = PPose::new(Vector::new(x, y), theta);
         let ball = Ball::new(rho);
         let origin = PPose::translation(0.0, 0.0);
@@ -263,5 +263,60 @@ proptest! {
         let mine = fp.within([x, y], rho + margin);
         prop_assert_eq!(mine, parry, "gap {}", gap);
         prop_assert_eq!(mine, gap < 0.0, "gap {}", gap);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The disc test as the collision world runs it, footprint and disc
+    /// both posed in the world frame (the footprint's pose inverted onto
+    /// the disc's centre, `CollisionWorld`'s narrow phase), with and
+    /// without the broad phase, against parry's test of the inflated
+    /// footprint at its pose with a ball at the disc's: random convex
+    /// footprints, margins, poses and discs, one static disc obstacle
+    /// (its shape's centre off the obstacle's origin too).
+    #[test]
+    fn a_posed_footprint_meets_a_disc_as_parry_says(
+        pts in prop::collection::vec((-1.5f64..2.5, -1.0f64..1.0), 3..9),
+        margin in 0.0f64..0.5,
+        rho in 0.05f64..1.0,
+        (x, y, theta) in (-4.0f64..4.0, -4.0f64..4.0, -3.2f64..3.2),
+        (ox, oy, oth, cx, cy) in (-5.0f64..5.0, -5.0f64..5.0, -3.2f64..3.2, -0.5f64..0.5, -0.5f64..0.5),
+    ) {
+        use amble_feasibility::Footprint;
+        use parry2d_f64::math::{Pose as PPose, Vector};
+        use parry2d_f64::query::{distance, intersection_test};
+        use parry2d_f64::shape::Ball;
+        let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
+        let fp = Footprint::new(&vertices, margin);
+        prop_assume!(fp.is_ok());
+        let fp = fp.unwrap();
+        let disc = Obstacle {
+            id: 1,
+            kind: ObstacleKind::Static,
+            label: "disc".into(),
+            shapes: vec![Shape::Circle { radius: rho, center: [cx, cy] }],
+            motion: Motion::Static(Pose { x: ox, y: oy, theta: oth }),
+        };
+        // the disc's centre in the world frame
+        let (c, s) = (oth.cos(), oth.sin());
+        let centre = [ox + c * cx - s * cy, oy + s * cx + c * cy];
+        let mut w = world(vec![disc]);
+        w.corridor = amble_world::Corridor::constant(-1e6, 1e6).unwrap();
+        let mut cw = CollisionWorld::new(fp.query_radius(), 1);
+        cw.build(&w, 0.0, Grid { dt: DT, steps: 0 }, None);
+        let pose = Pose { x, y, theta };
+        let at = PPose::new(Vector::new(x, y), theta);
+        let ball_at = PPose::translation(centre[0], centre[1]);
+        let ball = Ball::new(rho);
+        let gap = distance(&at, fp.polygon(), &ball_at, &ball).unwrap().distance - margin;
+        prop_assume!(gap.abs() > 1e-7);
+        let parry = intersection_test(&at, fp.inflated(), &ball_at, &ball)
+            .unwrap()
+            .intersecting;
+        prop_assert_eq!(parry, gap < 0.0, "gap {}", gap);
+        prop_assert_eq!(cw.collides_exhaustive(&fp, pose, 0), parry, "gap {}", gap);
+        prop_assert_eq!(cw.collides(&fp, pose, 0), parry, "gap {}", gap);
     }
 }

@@ -374,6 +374,11 @@ fn the_first_contact_is_where_the_footprint_reaches_the_obstacle() {
     checker.check(&off, &w, 0.0, &mut report);
     assert!(report.per_candidate[0].contains(Reason::Collision));
     assert_eq!(report.first_contact, vec![None]);
+    // ... though the disc is on its way: it is the corridor that decides
+    assert!(
+        checker.first_contact(&off, 0).is_some(),
+        "the disc is on the candidate's path"
+    );
 }
 
 /// `Checks::from_set` is the inverse of `Checks::enabled`, over every set.
