@@ -166,9 +166,8 @@ impl Evasion {
 mod tests {
     use super::*;
     use amble_feasibility::FeasibilityConfig;
-    use amble_path::ReferencePath;
-    use amble_sampling::{CandidateSpec, FrenetStart, LateralMode, Longitudinal, SamplingConfig};
-    use amble_world::{Corridor, Motion, Obstacle, ObstacleKind, Pose, Shape, SurfaceProfile};
+    use amble_sampling::{CandidateSpec, Longitudinal, SamplingConfig};
+    use amble_world::{Motion, Obstacle, ObstacleKind, Pose, Shape};
 
     /// A straight walkway (|d| ≤ 1.1 m) with a post at `x = 3`, and three
     /// candidates from `s = 0` at 1 m/s: 0 keeps its speed, 1 slows to
@@ -190,21 +189,8 @@ mod tests {
                 theta: 0.0,
             }),
         };
-        let world = World {
-            name: "post".into(),
-            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
-            corridor: Corridor::constant(-1.1, 1.1).unwrap(),
-            obstacles: vec![post],
-            surface: SurfaceProfile::default(),
-            speed_limit: None,
-            dt: 0.1,
-        };
+        let world = crate::fixture::walkway(1.1, vec![post]);
         let sampling = SamplingConfig::default();
-        let start = FrenetStart {
-            s: 0.0,
-            s_d: 1.0,
-            ..FrenetStart::default()
-        };
         let spec = |s_d1: f64, d_end: f64| CandidateSpec {
             t_end: sampling.horizon,
             longitudinal: Longitudinal::VelocityKeeping { s_d1, s_dd1: 0.0 },
@@ -212,15 +198,7 @@ mod tests {
             index: [0; 3],
         };
         let specs = [spec(1.0, 0.0), spec(0.4, 0.0), spec(1.0, 3.0)];
-        let mut batch = CandidateBatch::default();
-        amble_sampling::fill(
-            &mut batch,
-            sampling.grid(),
-            &start,
-            &specs,
-            LateralMode::LowSpeed,
-        )
-        .unwrap();
+        let mut batch = crate::fixture::sampled(&specs);
         amble_sampling::to_cartesian(&mut batch, &world.reference);
         // only the collision check, so that every candidate fails it alone
         let config = FeasibilityConfig {

@@ -12,6 +12,8 @@
 pub mod cost;
 pub mod emergency;
 pub mod evade;
+#[cfg(test)]
+mod fixture;
 pub mod select;
 pub mod task;
 pub mod trajectory;

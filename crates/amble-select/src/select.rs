@@ -242,29 +242,14 @@ pub fn budgeted_selection(
 mod tests {
     use super::*;
     use amble_feasibility::FeasibilityConfig;
-    use amble_path::ReferencePath;
-    use amble_sampling::{CandidateSpec, FrenetStart, LateralMode, Longitudinal, SamplingConfig};
-    use amble_world::{Corridor, SurfaceProfile};
+    use amble_sampling::{CandidateSpec, Longitudinal, SamplingConfig};
 
     /// 40 candidates on an empty straight walkway, converted only as far
     /// as the first chunk (a budget's share of the conversion ran out).
     fn partly_converted() -> (World, Checker, CandidateBatch) {
         let device = amble_device::bundled_walker();
-        let world = World {
-            name: "empty".into(),
-            reference: ReferencePath::from_polyline(&[[0.0, 0.0], [40.0, 0.0]]).unwrap(),
-            corridor: Corridor::constant(-2.0, 2.0).unwrap(),
-            obstacles: Vec::new(),
-            surface: SurfaceProfile::default(),
-            speed_limit: None,
-            dt: 0.1,
-        };
+        let world = crate::fixture::walkway(2.0, Vec::new());
         let sampling = SamplingConfig::default();
-        let start = FrenetStart {
-            s: 0.0,
-            s_d: 1.0,
-            ..FrenetStart::default()
-        };
         let specs: Vec<CandidateSpec> = (0..40)
             .map(|k| CandidateSpec {
                 t_end: sampling.horizon,
@@ -276,15 +261,7 @@ mod tests {
                 index: [0; 3],
             })
             .collect();
-        let mut batch = CandidateBatch::default();
-        amble_sampling::fill(
-            &mut batch,
-            sampling.grid(),
-            &start,
-            &specs,
-            LateralMode::LowSpeed,
-        )
-        .unwrap();
+        let mut batch = crate::fixture::sampled(&specs);
         let done = amble_sampling::to_cartesian_while(&mut batch, &world.reference, || false);
         assert_eq!(done, amble_sampling::CONVERT_CHUNK);
         let mut checker = Checker::new(FeasibilityConfig::default(), &device).unwrap();

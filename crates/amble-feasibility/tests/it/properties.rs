@@ -227,6 +227,20 @@ proptest! {
     }
 }
 
+/// A convex footprint: the hull of 3–8 random points (some with the body
+/// origin outside) and a margin in [0, 0.5) m; degenerate hulls, which
+/// `Footprint::new` refuses, are rejected cases.
+fn convex_footprint() -> impl Strategy<Value = amble_feasibility::Footprint> {
+    (
+        prop::collection::vec((-1.5f64..2.5, -1.0f64..1.0), 3..9),
+        0.0f64..0.5,
+    )
+        .prop_filter_map("a degenerate hull", |(pts, margin)| {
+            let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
+            amble_feasibility::Footprint::new(&vertices, margin).ok()
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
@@ -237,20 +251,14 @@ proptest! {
     /// within `ρ + m` of the hull; away from that boundary they agree.
     #[test]
     fn the_disc_test_matches_parry_for_any_convex_footprint(
-        pts in prop::collection::vec((-1.5f64..2.5, -1.0f64..1.0), 3..9),
-        margin in 0.0f64..0.5,
+        fp in convex_footprint(),
         rho in 0.0f64..1.0,
         (x, y, theta) in (-4.0f64..4.0, -4.0f64..4.0, -3.2f64..3.2),
     ) {
-        use amble_feasibility::Footprint;
         use parry2d_f64::math::{Pose as PPose, Vector};
         use parry2d_f64::query::{distance, intersection_test};
         use parry2d_f64::shape::Ball;
-        let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
-        let fp = Footprint::new(&vertices, margin);
-        // a degenerate hull is refused, not tested here
-        prop_assume!(fp.is_ok());
-        let fp = fp.unwrap();
+        let margin = fp.margin();
         let at = PPose::new(Vector::new(x, y), theta);
         let ball = Ball::new(rho);
         let origin = PPose::translation(0.0, 0.0);
@@ -278,20 +286,15 @@ proptest! {
     /// (its shape's centre off the obstacle's origin too).
     #[test]
     fn a_posed_footprint_meets_a_disc_as_parry_says(
-        pts in prop::collection::vec((-1.5f64..2.5, -1.0f64..1.0), 3..9),
-        margin in 0.0f64..0.5,
+        fp in convex_footprint(),
         rho in 0.05f64..1.0,
         (x, y, theta) in (-4.0f64..4.0, -4.0f64..4.0, -3.2f64..3.2),
         (ox, oy, oth, cx, cy) in (-5.0f64..5.0, -5.0f64..5.0, -3.2f64..3.2, -0.5f64..0.5, -0.5f64..0.5),
     ) {
-        use amble_feasibility::Footprint;
         use parry2d_f64::math::{Pose as PPose, Vector};
         use parry2d_f64::query::{distance, intersection_test};
         use parry2d_f64::shape::Ball;
-        let vertices: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
-        let fp = Footprint::new(&vertices, margin);
-        prop_assume!(fp.is_ok());
-        let fp = fp.unwrap();
+        let margin = fp.margin();
         let disc = Obstacle {
             id: 1,
             kind: ObstacleKind::Static,
