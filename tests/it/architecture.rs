@@ -641,8 +641,11 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
 /// cycles without a polish (`Planner::stash_polish`), and the
 /// conversion's time scaled to the whole batch when a budget cut it: a
 /// warm cycle that takes the second look allocated before (`tests/alloc`
-/// now runs `deadline_lane_return.xml`). Raise one only for wiring or
-/// settings.
+/// now runs `deadline_lane_return.xml`), and to 901 (the facade 2 640)
+/// with `Planner::calibrate`: under a time budget, one cycle without it at
+/// construction, so the first real cycle's budget checks read measured
+/// stage times instead of taking an unknown refinement as fitting. Raise
+/// one only for wiring or settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
     ("config", 200),
     ("config_check", 240),
@@ -650,10 +653,10 @@ const FACADE_BUDGET: [(&str, usize); 10] = [
     ("error", 50),
     ("lib", 45),
     ("plan", 100),
-    ("planner", 872),
+    ("planner", 901),
     ("proposed", 470),
     ("session", 290),
-    ("*", 2612),
+    ("*", 2640),
 ];
 
 /// Longest function the facade may hold, lines (issue 14: "no function

@@ -194,7 +194,9 @@ pub struct PlannerConfig {
     /// prediction cost and checks in ascending order of the cost without
     /// it (a lower bound: that term is ≥ 0) and stops at the budget,
     /// skips the refinement and the polish when their last measured time
-    /// does not fit, converts the candidates for about half the time left
+    /// does not fit (before the first cycle, the times of one unbudgeted
+    /// cycle on an empty straight walkway that `Planner::new` runs),
+    /// converts the candidates for about half the time left
     /// (at least one chunk of
     /// [`CONVERT_CHUNK`](amble_sampling::CONVERT_CHUNK) rows, the clock
     /// read between chunks; those past it are never checked), and returns

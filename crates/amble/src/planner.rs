@@ -146,7 +146,7 @@ impl Planner {
                 .map_err(|source| PlannerError::Threads { threads, source })?;
             Some(pool)
         };
-        Ok(Self {
+        let mut planner = Self {
             pool,
             terminals: Vec::with_capacity(capacity),
             terminal_scratch: TerminalScratch::default(),
@@ -174,7 +174,48 @@ impl Planner {
             spare_polish: Vec::with_capacity(2),
             config,
             device,
-        })
+        };
+        planner.calibrate();
+        Ok(planner)
+    }
+
+    /// Under a time budget, one cycle without it on an empty straight
+    /// walkway at the device's top speed, run by [`Self::new`]: it measures
+    /// the refinement, conversion and polish whose last times the budget's
+    /// checks read, so that the first real cycle does not take a stage of
+    /// unknown cost as fitting. Near agents a stage costs more than here
+    /// (the proposed refinement ≈ 1.5 × on a 50-pedestrian plaza,
+    /// `docs/PERFORMANCE.md`); every later cycle reads its own last times.
+    fn calibrate(&mut self) {
+        let Some(budget) = self.config.time_budget.take() else {
+            return;
+        };
+        let v = self.device.limits.v_max;
+        let length = 50.0 + 3.0 * v * self.config.sampling.horizon;
+        let world = amble_world::WorldBuilder::new(vec![[0.0, 0.0], [length, 0.0]])
+            .constant_widths(2.0, 2.0)
+            .name("calibration")
+            .build();
+        if let Ok(world) = world {
+            let state = PlanningState {
+                t: 0.0,
+                cartesian: CartesianState {
+                    x: 1.0,
+                    v,
+                    ..CartesianState::default()
+                },
+                frenet: None,
+                desired_speed: v,
+                stop_at: None,
+                goal: None,
+            };
+            // a cycle's outcome is never an error on this world; the times
+            // are what is kept
+            let _ = self.plan_into(&state, &world, None, &mut Plan::default());
+        }
+        // nothing of that cycle is carried into the first real one
+        self.emergency = EmergencyStop::with_samples(self.config.sampling.grid().samples());
+        self.config.time_budget = Some(budget);
     }
 
     /// Threads a cycle runs on: 1, or the size of the planner's pool
@@ -1124,6 +1165,33 @@ mod tests {
                 theta: 0.0,
             }),
         }
+    }
+
+    /// Under a time budget the planner has measured its stages before its
+    /// first cycle ([`Planner::calibrate`]), so that cycle skips a
+    /// refinement that cannot fit (before, an unknown time counted as 0
+    /// and the first cycle refined whatever the budget); without a budget
+    /// nothing is run.
+    #[test]
+    fn a_budgeted_planner_knows_its_stages_times_before_its_first_cycle() {
+        let walker = amble_device::bundled_walker();
+        let mut config = PlannerConfig::for_method(Method::Proposed);
+        config.time_budget = Some(1e-6);
+        let mut planner = Planner::new(config, walker.clone()).unwrap();
+        assert_eq!(planner.config().time_budget, Some(1e-6));
+        assert!(planner.last_refinement_s.is_some_and(|t| t > 0.0));
+        assert!(planner.last_polish_s.is_some());
+        assert!(planner.last_conversion_s > 0.0);
+        let plan = planner.plan(&state(2.0, 1.0), &straight_world(Vec::new()), None);
+        let plan = plan.unwrap();
+        assert!(plan.budget_cut);
+        assert!(
+            plan.timing.refinement_us <= 0.0,
+            "refined for {} µs under a 1 µs budget",
+            plan.timing.refinement_us
+        );
+        let unbudgeted = Planner::new(PlannerConfig::for_method(Method::Proposed), walker).unwrap();
+        assert!(unbudgeted.last_refinement_s.is_none() && unbudgeted.last_polish_s.is_none());
     }
 
     fn baseline() -> Planner {
