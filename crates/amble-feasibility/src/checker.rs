@@ -35,7 +35,7 @@ pub struct FeasibilityReport {
     pub feasible: usize,
     /// Per candidate, when [`Checker::check`] found it inside the corridor
     /// and meeting an obstacle: the time of its first contact after the
-    /// batch's start, s (as [`Checker::first_contact`]). `None`: it meets
+    /// batch's start, s (as [`Checker::contact_in_corridor`]). `None`: it meets
     /// none, leaves the corridor, or its collision check did not run.
     /// Empty when the rows were filled one by one
     /// ([`Checker::check_candidate`]).
@@ -332,12 +332,11 @@ impl Checker {
                 continue;
             }
             let fails = if r == Reason::Collision {
-                // as `violates`, keeping the first contact (the evasive
-                // choice ranks by it) instead of looking for it again
-                self.leaves_corridor(batch, world, c) || {
-                    contact = self.first_contact(batch, c);
-                    contact.is_some()
-                }
+                // keeping the first contact (the evasive choice ranks by
+                // it) instead of looking for it again
+                let (fails, hit) = self.collision(batch, world, c);
+                contact = hit;
+                fails
             } else {
                 let range = if !peer && set_by_start(r) {
                     after_start.clone()
@@ -417,7 +416,7 @@ impl Checker {
             Reason::LateralAcceleration => l.a_lat_max.is_some_and(|a_lat| {
                 fails(samples(), |i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))
             }),
-            Reason::Collision => self.leaves_corridor(b, world, c) || self.hits_obstacle(b, c),
+            Reason::Collision => self.collision(b, world, c).0,
         }
     }
 
@@ -483,9 +482,23 @@ impl Checker {
         })
     }
 
-    /// Obstacle check at every collision instant of candidate `c`.
-    fn hits_obstacle(&self, b: &CandidateBatch, c: usize) -> bool {
-        self.first_hit_instant(b, c).is_some()
+    /// The collision check of candidate `c`: whether it fails (it leaves
+    /// the corridor, or meets an obstacle at a collision instant) and, when
+    /// it stays inside the corridor, its [`first_contact`](Self::first_contact).
+    fn collision(&self, b: &CandidateBatch, world: &World, c: usize) -> (bool, Option<f64>) {
+        if self.leaves_corridor(b, world, c) {
+            return (true, None);
+        }
+        let contact = self.first_contact(b, c);
+        (contact.is_some(), contact)
+    }
+
+    /// [`first_contact`](Self::first_contact) of candidate `c` when it stays
+    /// inside the corridor, `None` when it leaves it: what
+    /// [`FeasibilityReport::first_contact`] records.
+    #[must_use]
+    pub fn contact_in_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> Option<f64> {
+        self.collision(b, world, c).1
     }
 
     /// When candidate `c` of the batch last [`prepare`](Self::prepare)d

@@ -112,10 +112,8 @@ impl Evasion {
             }
             let hit = if recorded {
                 report.first_contact[c]
-            } else if checker.leaves_corridor(batch, world, c) {
-                None
             } else {
-                checker.first_contact(batch, c)
+                checker.contact_in_corridor(batch, world, c)
             };
             let Some(hit) = hit else {
                 continue;

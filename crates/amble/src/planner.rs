@@ -213,7 +213,8 @@ impl Planner {
             // are what is kept
             let _ = self.plan_into(&state, &world, None, &mut Plan::default());
         }
-        // nothing of that cycle is carried into the first real one
+        // only its times are kept: not an evasive candidate it kept for
+        // its own t0, which a first real cycle at the same t0 would read
         self.emergency = EmergencyStop::with_samples(self.config.sampling.grid().samples());
         self.config.time_budget = Some(budget);
     }

@@ -361,6 +361,7 @@ fn the_first_contact_is_where_the_footprint_reaches_the_obstacle() {
     let mut report = amble_feasibility::FeasibilityReport::default();
     checker.check(&b, &w, 0.0, &mut report);
     assert_eq!(report.first_contact, vec![Some(t)]);
+    assert_eq!(checker.contact_in_corridor(&b, &w, 0), Some(t));
     assert!(report.per_candidate[0].contains(Reason::Collision));
     assert_eq!(
         checker.check_candidate_with_contact(&b, &w, 0),
@@ -374,6 +375,7 @@ fn the_first_contact_is_where_the_footprint_reaches_the_obstacle() {
     checker.check(&off, &w, 0.0, &mut report);
     assert!(report.per_candidate[0].contains(Reason::Collision));
     assert_eq!(report.first_contact, vec![None]);
+    assert_eq!(checker.contact_in_corridor(&off, &w, 0), None);
     // ... though the disc is on its way: it is the corridor that decides
     assert!(
         checker.first_contact(&off, 0).is_some(),

@@ -407,6 +407,7 @@ proptest! {
 #[test]
 fn a_partial_conversion_converts_whole_chunks_in_order_and_flags_the_rest() {
     use amble_sampling::{CONVERT_CHUNK, to_cartesian_while};
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let path = wavy();
     for mode in [LateralMode::LowSpeed, LateralMode::HighSpeed] {
         let whole = filled(mode, &start(), &path);
@@ -431,7 +432,6 @@ fn a_partial_conversion_converts_whole_chunks_in_order_and_flags_the_rest() {
             (&part.kappa_dot, &whole.kappa_dot),
             (&part.v, &whole.v),
         ] {
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&a[rows.clone()]), bits(&b[rows.clone()]), "{mode:?}");
         }
         // never stopped: the whole conversion
@@ -439,7 +439,6 @@ fn a_partial_conversion_converts_whole_chunks_in_order_and_flags_the_rest() {
         fill(&mut all, cfg.grid(), &start(), &specs, mode).unwrap();
         assert_eq!(to_cartesian_while(&mut all, &path, || true), all.len());
         assert_eq!(all.converted, whole.converted);
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&all.y), bits(&whole.y));
         assert_eq!(bits(&all.a), bits(&whole.a));
     }
