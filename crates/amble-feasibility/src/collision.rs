@@ -10,8 +10,10 @@
 //! one uniform grid per instant (cells at least the footprint's diameter,
 //! at most 32 × 32 over the batch's region). A query
 //! ([`CollisionWorld::collides`]) first rejects against the box of all
-//! parts at that instant, then visits only the cells under the footprint's
-//! world box, keeps the parts whose box meets that box and the footprint's
+//! parts at that instant, then visits only the cells under the box of the
+//! disc round the pose that holds the inflated footprint (no trigonometry
+//! yet), poses the footprint only once a part's box comes within that
+//! disc, keeps the parts whose box meets the posed footprint's box and its
 //! bounding circle, and runs [`parry2d_f64::query::intersection_test`] on
 //! the rest, but for a disc: whether its centre lies within its radius
 //! plus the margin of the footprint's hull ([`Footprint::within`], the
@@ -598,8 +600,9 @@ impl CollisionWorld {
     }
 
     /// Whether `footprint` (inflated) at `pose` meets an obstacle at instant
-    /// `j`: broad phase over the grid cells under the footprint's world box
-    /// (module docs), then parry's exact test. A non-finite pose collides;
+    /// `j`: broad phase over the grid cells under the box of the disc that
+    /// holds the inflated footprint, the footprint posed only for a part
+    /// within that disc (module docs), then the exact test. A non-finite pose collides;
     /// an instant past the last meets nothing.
     #[must_use]
     pub fn collides(&self, footprint: &Footprint, pose: Pose, j: usize) -> bool {
@@ -618,16 +621,16 @@ impl CollisionWorld {
         if !boxes_overlap(&disc, &self.instant_box[j]) {
             return false;
         }
-        let (sn, cs) = pose.theta.sin_cos();
-        let (c, r, fp_box) = footprint.bounds_at(&pose, sn, cs);
-        let [qx0, qy0, qx1, qy1] = self.cells.range(
-            [fp_box.mins.x, fp_box.mins.y],
-            [fp_box.maxs.x, fp_box.maxs.y],
-        );
-        let fp_pose = PPose::from_parts(
-            Vector::new(pose.x, pose.y),
-            Rotation::from_cos_sin_unchecked(cs, sn),
-        );
+        // the cells under the disc's box (at most 2 × 2: a cell is at least
+        // 2q wide), and the footprint posed (sin_cos, its box) only once a
+        // part comes within q of the pose: the inflated footprint lies in
+        // that disc, so a part farther away cannot meet it. Measured on
+        // crowd_50 (baseline, one thread): ~10 000 instants a cycle pass
+        // the instant's box, and ~500 of them reach the narrow phase.
+        let [qx0, qy0, qx1, qy1] = self
+            .cells
+            .range([disc.mins.x, disc.mins.y], [disc.maxs.x, disc.maxs.y]);
+        let mut posed = None;
         let nc = self.cells.count();
         for iy in qy0..=qy1 {
             for ix in qx0..=qx1 {
@@ -639,12 +642,26 @@ impl CollisionWorld {
                     if ix != qx0.max(placed.cells[0]) || iy != qy0.max(placed.cells[1]) {
                         continue;
                     }
-                    if !boxes_overlap(&fp_box, &placed.aabb)
-                        || circle_box_gap2(c[0], c[1], &placed.aabb) > r * r
+                    if !boxes_overlap(&disc, &placed.aabb)
+                        || circle_box_gap2(pose.x, pose.y, &placed.aabb) > q * q
                     {
                         continue;
                     }
-                    if self.narrow(footprint, &fp_pose, placed) {
+                    let (c, r, fp_box, fp_pose) = posed.get_or_insert_with(|| {
+                        let (sn, cs) = pose.theta.sin_cos();
+                        let (c, r, fp_box) = footprint.bounds_at(&pose, sn, cs);
+                        let fp_pose = PPose::from_parts(
+                            Vector::new(pose.x, pose.y),
+                            Rotation::from_cos_sin_unchecked(cs, sn),
+                        );
+                        (c, r, fp_box, fp_pose)
+                    });
+                    if !boxes_overlap(fp_box, &placed.aabb)
+                        || circle_box_gap2(c[0], c[1], &placed.aabb) > *r * *r
+                    {
+                        continue;
+                    }
+                    if self.narrow(footprint, fp_pose, placed) {
                         return true;
                     }
                 }
