@@ -27,6 +27,10 @@ use crate::error::{Error, Result};
 /// median fell by 13 % (docs/PERFORMANCE.md, round 6).
 pub const RAMP_CUTOFF: f64 = 10.0;
 
+/// Agents in a list that [`ForceLaw::force`] sums in one loop; longer lists
+/// go in chunks, their geometry first (see there).
+const SHORT_LIST: usize = 3;
+
 /// Bounded interaction force (paper eq. (int_main)):
 /// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
 /// with r the gap between the device's bounding disc and the obstacle's;
@@ -270,24 +274,36 @@ impl ForceLaw {
     #[must_use]
     pub fn force(&self, agents: &[FrenetAgent], p: [f64; 2], v: [f64; 2]) -> [f64; 2] {
         let mut f = [0.0, 0.0];
-        for o in agents {
-            let (ds, dd) = (p[0] - o.s, p[1] - o.d);
-            let dist2 = ds * ds + dd * dd;
-            // beyond the cut-off the ramp is below e^-RAMP_CUTOFF (4.5e-5):
-            // skipped without a square root or an exponential
-            if dist2 > o.cutoff2 {
-                continue;
+        // Long lists in two loops per chunk, for the same values in the same
+        // order: the geometry of each agent inside its cut-off first (no
+        // call, so the square roots and divisions of several agents
+        // overlap), then the ramps' `exp` and the sum in the agents' order.
+        // One loop spills and reloads every value around each `exp` call:
+        // criterion `interaction_force_1024_points`, crowd_16_agents −13 %;
+        // for a short list the chunk's set-up costs more than it saves
+        // (free_2_agents +26 % in chunks, −4 % as is), so those keep the
+        // one loop.
+        const CHUNK: usize = 8;
+        if agents.len() <= SHORT_LIST {
+            for o in agents {
+                if let Some((x, n, g)) = self.geometry(o, p, v) {
+                    self.add(&mut f, x, n, g);
+                }
             }
-            let dist = dist2.sqrt().max(1e-6);
-            let inv = 1.0 / dist;
-            let n = [ds * inv, dd * inv];
-            let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
-            // (gap − r0)/σ_r with gap = dist − r_obstacle − r_device
-            let ramp = 1.0 / (1.0 + ((dist - o.offset) * self.inv_sigma_r).exp());
-            let a = (self.alpha_max * ramp * (1.0 + self.closing_gain * closing.max(0.0)))
-                .min(self.alpha_max);
-            f[0] += a * n[0];
-            f[1] += a * n[1];
+        } else {
+            for chunk in agents.chunks(CHUNK) {
+                let mut inside = [(0.0, [0.0; 2], 0.0); CHUNK];
+                let mut m = 0;
+                for o in chunk {
+                    if let Some(a) = self.geometry(o, p, v) {
+                        inside[m] = a;
+                        m += 1;
+                    }
+                }
+                for &(x, n, g) in &inside[..m] {
+                    self.add(&mut f, x, n, g);
+                }
+            }
         }
         let norm2 = f[0] * f[0] + f[1] * f[1];
         let f = if norm2 > self.alpha_max * self.alpha_max {
@@ -297,6 +313,38 @@ impl ForceLaw {
             f
         };
         [self.longitudinal_share * f[0], f[1]]
+    }
+
+    /// Agent `o`'s part of [`force`](Self::force) that needs no `exp`, at
+    /// the device's `p` and `v`: the ramp's argument `(gap − r0)/σ_r`, the
+    /// unit vector `n` from the agent to the device and the closing-speed
+    /// factor `1 + c·max(Δv, 0)`; `None` past the cut-off, where the ramp
+    /// is below `e^−RAMP_CUTOFF` (4.5e-5): skipped without a square root
+    /// or an exponential.
+    #[inline]
+    fn geometry(&self, o: &FrenetAgent, p: [f64; 2], v: [f64; 2]) -> Option<(f64, [f64; 2], f64)> {
+        let (ds, dd) = (p[0] - o.s, p[1] - o.d);
+        let dist2 = ds * ds + dd * dd;
+        if dist2 > o.cutoff2 {
+            return None;
+        }
+        let dist = dist2.sqrt().max(1e-6);
+        let inv = 1.0 / dist;
+        let n = [ds * inv, dd * inv];
+        let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
+        // gap = dist − r_obstacle − r_device
+        let x = (dist - o.offset) * self.inv_sigma_r;
+        Some((x, n, 1.0 + self.closing_gain * closing.max(0.0)))
+    }
+
+    /// Adds `α n` to `f`, with `α = min(ᾱ σ(−x) g, ᾱ)` from
+    /// [`geometry`](Self::geometry)'s `(x, n, g)`.
+    #[inline]
+    fn add(&self, f: &mut [f64; 2], x: f64, n: [f64; 2], g: f64) {
+        let ramp = 1.0 / (1.0 + x.exp());
+        let a = (self.alpha_max * ramp * g).min(self.alpha_max);
+        f[0] += a * n[0];
+        f[1] += a * n[1];
     }
 }
 
@@ -343,6 +391,72 @@ mod tests {
             let past = force([0.0, 0.0], [closing, 0.0], [cutoff + 1e-9, 0.0], [0.0, 0.0]);
             assert!(past[0] == 0.0 && past[1] == 0.0, "{closing}: {past:?}");
         }
+    }
+
+    /// The force of a list of any length, one loop or in chunks, is bit for
+    /// bit the plain sum of eq. (int_main) over the agents in their order
+    /// (then clipped to ᾱ): the chunked loop reorders no addition.
+    #[test]
+    fn a_long_list_sums_bit_for_bit_as_one_loop() {
+        let ic = InteractionConfig {
+            longitudinal_share: 1.0,
+            alpha_max: 0.3,
+            ..InteractionConfig::default()
+        };
+        let law = ic.force_law();
+        let reference = |agents: &[FrenetAgent], p: [f64; 2], v: [f64; 2]| {
+            let mut f = [0.0, 0.0];
+            for o in agents {
+                let (ds, dd) = (p[0] - o.s, p[1] - o.d);
+                let dist2 = ds * ds + dd * dd;
+                if dist2 > o.cutoff2 {
+                    continue;
+                }
+                let dist = dist2.sqrt().max(1e-6);
+                let inv = 1.0 / dist;
+                let n = [ds * inv, dd * inv];
+                let closing = -((v[0] - o.v[0]) * n[0] + (v[1] - o.v[1]) * n[1]);
+                let ramp = 1.0 / (1.0 + ((dist - o.offset) * (1.0 / ic.sigma_r)).exp());
+                let a = (ic.alpha_max * ramp * (1.0 + ic.closing_gain * closing.max(0.0)))
+                    .min(ic.alpha_max);
+                f[0] += a * n[0];
+                f[1] += a * n[1];
+            }
+            let norm2 = f[0] * f[0] + f[1] * f[1];
+            if norm2 > ic.alpha_max * ic.alpha_max {
+                let k = ic.alpha_max / norm2.sqrt();
+                [f[0] * k, f[1] * k]
+            } else {
+                f
+            }
+        };
+        let mut x = 7_u64;
+        let mut next = || {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for count in [0, 1, 2, 3, 4, 7, 8, 9, 17, 30] {
+            let agents: Vec<FrenetAgent> = (0..count)
+                .map(|_| {
+                    let (s, d) = (6.0 * next(), 4.0 * next() - 2.0);
+                    let v = [2.0 * next() - 1.0, 2.0 * next() - 1.0];
+                    FrenetAgent::new((s, d), 0.0, v, 0.3, 0.4, &ic)
+                })
+                .collect();
+            for _ in 0..200 {
+                let p = [6.0 * next(), 3.0 * next() - 1.5];
+                let v = [1.4 * next(), 0.4 * next() - 0.2];
+                let (got, want) = (law.force(&agents, p, v), reference(&agents, p, v));
+                assert_eq!(
+                    (got[0].to_bits(), got[1].to_bits()),
+                    (want[0].to_bits(), want[1].to_bits()),
+                    "{count} agents at {p:?}"
+                );
+                checked += usize::from(want != [0.0, 0.0]);
+            }
+        }
+        assert!(checked > 1000, "{checked} points with a force");
     }
 
     /// Paper eq. (int_main)-(int_compact_aligned): the force points from
