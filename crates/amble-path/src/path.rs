@@ -99,6 +99,10 @@ pub struct ReferencePath {
     max_abs_kappa: f64,
     control: Vec<[f64; 2]>,
     grid: NodeGrid,
+    /// The path's frame at `s = 0` and at `s = length()`, `[x, y, cos θ,
+    /// sin θ]`: what every projection reads for the straight extensions
+    /// ([`project_extension`](Self::project_extension)), computed once.
+    ends: [[f64; 4]; 2],
 }
 
 /// Uniform grid of table nodes, to confirm a warm-started projection is
@@ -258,6 +262,7 @@ impl ReferencePath {
             max_abs_kappa: 0.0,
             control: ctrl,
             grid: NodeGrid::default(),
+            ends: [[0.0; 4]; 2],
         };
         path.tabulate(opts.table_step);
         Ok(path)
@@ -334,6 +339,10 @@ impl ReferencePath {
         }
         self.length = length;
         self.grid = NodeGrid::build(&self.tab_x, &self.tab_y, 1.0f64.max(step));
+        self.ends = [0.0, length].map(|s_end| {
+            let p = self.eval(s_end);
+            [p.x, p.y, p.theta.cos(), p.theta.sin()]
+        });
         self.max_abs_kappa = self
             .tab_s
             .iter()
@@ -649,10 +658,11 @@ impl ReferencePath {
         Projection { s, d }
     }
 
+    /// `(x, y)` projected on the straight extension of the path past the
+    /// end at `s_end` (0 or `length()`: the frame kept in `ends`).
     fn project_extension(&self, s_end: f64, x: f64, y: f64) -> Projection {
-        let p = self.eval(s_end);
-        let (c, sn) = (p.theta.cos(), p.theta.sin());
-        let (dx, dy) = (x - p.x, y - p.y);
+        let [px, py, c, sn] = self.ends[usize::from(s_end > 0.0)];
+        let (dx, dy) = (x - px, y - py);
         Projection {
             s: s_end + dx * c + dy * sn,
             d: dy * c - dx * sn,

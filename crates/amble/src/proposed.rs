@@ -135,6 +135,9 @@ pub(crate) struct Proposed {
     /// Indices of the agents the environment terms see this cycle
     /// ([`amble_feasibility::agents_within`]).
     near: Vec<usize>,
+    /// Each of `near`'s agents' last projection `s` while the environment
+    /// is built: the next step's warm start.
+    hints: Vec<f64>,
 }
 
 impl Proposed {
@@ -173,6 +176,7 @@ impl Proposed {
             ramp: None,
             blockage: PathBlockage::default(),
             near: Vec::new(),
+            hints: Vec::new(),
         })
     }
 
@@ -295,6 +299,8 @@ impl Proposed {
             ic.radius,
             &mut self.near,
         );
+        self.hints.clear();
+        self.hints.resize(self.near.len(), start.s);
         for k in 0..samples {
             let list = &mut self.obstacles[k];
             list.clear();
@@ -309,13 +315,22 @@ impl Proposed {
                 None => [start.s + start.s_d * k as f64 * dt, start.d],
             };
             let mut near = 0.0_f64;
-            for o in self.near.iter().map(|&i| &world.obstacles[i]) {
+            for (o, hint) in self
+                .near
+                .iter()
+                .map(|&i| &world.obstacles[i])
+                .zip(&mut self.hints)
+            {
                 let Some(st) = o.state_at(t) else { continue };
                 let radius = o.bounding_radius();
                 if !ic.reaches([st.pose.x - c.x, st.pose.y - c.y], radius) {
                     continue;
                 }
-                let pr = world.reference.project(st.pose.x, st.pose.y, Some(start.s));
+                // warm-started from the agent's own projection a step
+                // earlier (it moves centimetres; the device's `s` may be
+                // metres away, and the search window grows with the gap)
+                let pr = world.reference.project(st.pose.x, st.pose.y, Some(*hint));
+                *hint = pr.s;
                 let th = world.reference.eval(pr.s).theta;
                 let agent =
                     FrenetAgent::new((pr.s, pr.d), th, st.velocity, radius, device_radius, &ic);
