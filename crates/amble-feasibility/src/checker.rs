@@ -34,9 +34,13 @@ pub struct FeasibilityReport {
     /// Number of candidates that passed every check.
     pub feasible: usize,
     /// Per candidate, when [`Checker::check`] found it inside the corridor
-    /// and meeting an obstacle: the time of its first contact after the
-    /// batch's start, s (as [`Checker::contact_in_corridor`]). `None`: it meets
-    /// none, leaves the corridor, or its collision check did not run.
+    /// and meeting an obstacle, and no other check failed it: the time of
+    /// its first contact after the batch's start, s (as
+    /// [`Checker::contact_in_corridor`]; the evasive choice ranks only the
+    /// candidates that fail the collision check alone). `None`: it meets
+    /// none, leaves the corridor, another check failed it (its collision
+    /// verdict is then found without looking for the first contact), or
+    /// its collision check did not run.
     /// Empty when the rows were filled one by one
     /// ([`Checker::check_candidate`]).
     pub first_contact: Vec<Option<f64>>,
@@ -333,8 +337,10 @@ impl Checker {
             }
             let fails = if r == Reason::Collision {
                 // keeping the first contact (the evasive choice ranks by
-                // it) instead of looking for it again
-                let (fails, hit) = self.collision(batch, world, c);
+                // it) instead of looking for it again; collision is the
+                // last check, so a candidate another check failed needs
+                // only the verdict
+                let (fails, hit) = self.collision(batch, world, c, set.is_empty());
                 contact = hit;
                 fails
             } else {
@@ -416,7 +422,7 @@ impl Checker {
             Reason::LateralAcceleration => l.a_lat_max.is_some_and(|a_lat| {
                 fails(samples(), |i| le(b.v[i] * b.v[i] * b.kappa[i].abs(), a_lat))
             }),
-            Reason::Collision => self.collision(b, world, c).0,
+            Reason::Collision => self.collision(b, world, c, false).0,
         }
     }
 
@@ -485,9 +491,22 @@ impl Checker {
     /// The collision check of candidate `c`: whether it fails (it leaves
     /// the corridor, or meets an obstacle at a collision instant) and, when
     /// it stays inside the corridor, its [`first_contact`](Self::first_contact).
-    fn collision(&self, b: &CandidateBatch, world: &World, c: usize) -> (bool, Option<f64>) {
+    /// Whether candidate `c` leaves the corridor or meets an obstacle, and
+    /// with `first`, its first contact when it stays inside the corridor.
+    /// Without `first` only the verdict is looked for, in an order that
+    /// finds a contact of any length early ([`any_hit`](Self::any_hit)).
+    fn collision(
+        &self,
+        b: &CandidateBatch,
+        world: &World,
+        c: usize,
+        first: bool,
+    ) -> (bool, Option<f64>) {
         if self.leaves_corridor(b, world, c) {
             return (true, None);
+        }
+        if !first {
+            return (self.any_hit(b, c), None);
         }
         let contact = self.first_contact(b, c);
         (contact.is_some(), contact)
@@ -498,7 +517,7 @@ impl Checker {
     /// [`FeasibilityReport::first_contact`] records.
     #[must_use]
     pub fn contact_in_corridor(&self, b: &CandidateBatch, world: &World, c: usize) -> Option<f64> {
-        self.collision(b, world, c).1
+        self.collision(b, world, c, true).1
     }
 
     /// When candidate `c` of the batch last [`prepare`](Self::prepare)d
@@ -518,26 +537,55 @@ impl Checker {
     /// The first collision instant of candidate `c` ([`first_contact`](Self::first_contact)).
     fn first_hit_instant(&self, b: &CandidateBatch, c: usize) -> Option<usize> {
         let n = self.collision.substeps();
-        let row = b.row(c);
+        let start = b.row(c).start;
+        (0..(b.samples - 1) * n + 1).find(|&j| self.hits_at(b, start, n, j))
+    }
+
+    /// Whether candidate `c` meets an obstacle at any collision instant:
+    /// [`first_hit_instant`](Self::first_hit_instant)`.is_some()`, each
+    /// instant tested once, in bit-reversed order (the middle instant,
+    /// then the quarters, the eighths, …), so that a contact lasting `L` of
+    /// the `M` instants is met within about `M/L` tests wherever it lies in
+    /// the horizon, where the forward scan tests every instant before it.
+    /// Measured on crowd_50 (baseline, one thread), where most candidates
+    /// that collide fail another check too: the check of a candidate that
+    /// collides took ≈ 2.2 µs against ≈ 3.6 µs for one that does not.
+    fn any_hit(&self, b: &CandidateBatch, c: usize) -> bool {
+        let n = self.collision.substeps();
+        let start = b.row(c).start;
         let instants = (b.samples - 1) * n + 1;
-        (0..instants).find(|&j| {
-            let (k, w) = (j / n, (j % n) as f64 / n as f64);
-            let i = row.start + k;
-            let pose = if j % n == 0 {
-                Pose {
-                    x: b.x[i],
-                    y: b.y[i],
-                    theta: b.theta[i],
-                }
-            } else {
-                Pose {
-                    x: b.x[i] + w * (b.x[i + 1] - b.x[i]),
-                    y: b.y[i] + w * (b.y[i + 1] - b.y[i]),
-                    theta: b.theta[i] + w * wrap_step(b.theta[i + 1] - b.theta[i]),
-                }
-            };
-            self.collision.collides(&self.footprint, pose, j)
-        })
+        let bits = instants.next_power_of_two().trailing_zeros();
+        (0..1usize << bits)
+            // reversing the low `bits` bits of i: 0, M/2, M/4, 3M/4, …
+            .map(|i| {
+                i.reverse_bits()
+                    .checked_shr(usize::BITS - bits)
+                    .unwrap_or(0)
+            })
+            .filter(|&j| j < instants)
+            .any(|j| self.hits_at(b, start, n, j))
+    }
+
+    /// Whether the candidate whose row starts at `start` meets an obstacle
+    /// at collision instant `j` (`n` sub-steps per sample): its pose at the
+    /// sample, or interpolated between two samples.
+    fn hits_at(&self, b: &CandidateBatch, start: usize, n: usize, j: usize) -> bool {
+        let (k, w) = (j / n, (j % n) as f64 / n as f64);
+        let i = start + k;
+        let pose = if j.is_multiple_of(n) {
+            Pose {
+                x: b.x[i],
+                y: b.y[i],
+                theta: b.theta[i],
+            }
+        } else {
+            Pose {
+                x: b.x[i] + w * (b.x[i + 1] - b.x[i]),
+                y: b.y[i] + w * (b.y[i + 1] - b.y[i]),
+                theta: b.theta[i] + w * wrap_step(b.theta[i + 1] - b.theta[i]),
+            }
+        };
+        self.collision.collides(&self.footprint, pose, j)
     }
 }
 

@@ -160,6 +160,20 @@ proptest! {
         let mut report = FeasibilityReport::default();
         checker.check(&b, &w, t0, &mut report);
 
+        // every check, on rows moving backwards along the path (which the
+        // collision check does not read): the velocity check fails first,
+        // so the collision check looks only for the verdict (the
+        // bit-reversed scan), which must be the forward scan's
+        let mut backwards = b.clone();
+        backwards.s_d.fill(-1.0);
+        let all = FeasibilityConfig {
+            collision_substeps: substeps,
+            ..FeasibilityConfig::default()
+        };
+        let mut all_checker = Checker::new(all, &device()).unwrap();
+        let mut all_report = FeasibilityReport::default();
+        all_checker.check(&backwards, &w, t0, &mut all_report);
+
         let fp = checker.footprint().clone();
         let mut brute = CollisionWorld::new(fp.query_radius(), substeps);
         brute.build(&w, t0, Grid { dt: DT, steps: SAMPLES - 1 }, None);
@@ -187,6 +201,9 @@ proptest! {
                 }
             }
             prop_assert_eq!(report.per_candidate[c].contains(Reason::Collision), hit, "candidate {}", c);
+            prop_assert!(all_report.per_candidate[c].contains(Reason::Velocity));
+            prop_assert_eq!(all_report.per_candidate[c].contains(Reason::Collision), hit, "candidate {} (verdict only)", c);
+            prop_assert_eq!(all_report.first_contact[c], None);
         }
     }
 }
