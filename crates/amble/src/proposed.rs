@@ -300,6 +300,9 @@ impl Proposed {
             &mut self.near,
         );
         self.hints.clear();
+        // room for every agent of the world, as `near` has: no warm cycle
+        // grows it (`tests/alloc`)
+        self.hints.reserve(world.obstacles.len());
         self.hints.resize(self.near.len(), start.s);
         for k in 0..samples {
             let list = &mut self.obstacles[k];
