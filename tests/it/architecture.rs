@@ -644,8 +644,11 @@ const FLOAT_MATH_ALLOWED: [(&str, &str, &str); 2] = [
 /// now runs `deadline_lane_return.xml`), and to 901 (the facade 2 640)
 /// with `Planner::calibrate`: under a time budget, one cycle without it at
 /// construction, so the first real cycle's budget checks read measured
-/// stage times instead of taking an unknown refinement as fitting. Raise
-/// one only for wiring or settings.
+/// stage times instead of taking an unknown refinement as fitting;
+/// `proposed` went from 470 to 480 (the facade 2 640 -> 2 655) with each
+/// agent's projection warm-started from its own a step earlier (its
+/// buffer reserved for every agent, `tests/alloc`), wiring that placed
+/// the agents before. Raise one only for wiring or settings.
 const FACADE_BUDGET: [(&str, usize); 10] = [
     ("config", 200),
     ("config_check", 240),
@@ -654,9 +657,9 @@ const FACADE_BUDGET: [(&str, usize); 10] = [
     ("lib", 45),
     ("plan", 100),
     ("planner", 901),
-    ("proposed", 470),
+    ("proposed", 480),
     ("session", 290),
-    ("*", 2640),
+    ("*", 2655),
 ];
 
 /// Longest function the facade may hold, lines (issue 14: "no function
