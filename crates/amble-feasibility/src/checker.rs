@@ -489,12 +489,11 @@ impl Checker {
     }
 
     /// The collision check of candidate `c`: whether it fails (it leaves
-    /// the corridor, or meets an obstacle at a collision instant) and, when
-    /// it stays inside the corridor, its [`first_contact`](Self::first_contact).
-    /// Whether candidate `c` leaves the corridor or meets an obstacle, and
-    /// with `first`, its first contact when it stays inside the corridor.
-    /// Without `first` only the verdict is looked for, in an order that
-    /// finds a contact of any length early ([`any_hit`](Self::any_hit)).
+    /// the corridor, or meets an obstacle at a collision instant) and, with
+    /// `first` and when it stays inside the corridor, its
+    /// [`first_contact`](Self::first_contact). Without `first` only the
+    /// verdict is looked for, in an order that finds a contact of any
+    /// length early ([`any_hit`](Self::any_hit)).
     fn collision(
         &self,
         b: &CandidateBatch,
@@ -548,8 +547,9 @@ impl Checker {
     /// the `M` instants is met within about `M/L` tests wherever it lies in
     /// the horizon, where the forward scan tests every instant before it.
     /// Measured on crowd_50 (baseline, one thread), where most candidates
-    /// that collide fail another check too: the check of a candidate that
-    /// collides took ≈ 2.2 µs against ≈ 3.6 µs for one that does not.
+    /// that collide fail another check too: with the forward scan the check
+    /// of a candidate that collides took ≈ 2.2 µs, in this order ≈ 0.5 µs
+    /// when another check failed it (docs/PERFORMANCE.md, round 9).
     fn any_hit(&self, b: &CandidateBatch, c: usize) -> bool {
         let n = self.collision.substeps();
         let start = b.row(c).start;

@@ -28,8 +28,11 @@ use crate::error::{Error, Result};
 pub const RAMP_CUTOFF: f64 = 10.0;
 
 /// Agents in a list that [`ForceLaw::force`] sums in one loop; longer lists
-/// go in chunks, their geometry first (see there).
+/// go in chunks of [`CHUNK`], their geometry first (see there).
 const SHORT_LIST: usize = 3;
+
+/// Agents per chunk of a long list in [`ForceLaw::force`].
+const CHUNK: usize = 8;
 
 /// Bounded interaction force (paper eq. (int_main)):
 /// `α(r, Δv) = ᾱ · σ((r0 − r)/σ_r) · (1 + c·max(Δv, 0))`, clipped to ᾱ,
@@ -283,7 +286,6 @@ impl ForceLaw {
         // for a short list the chunk's set-up costs more than it saves
         // (free_2_agents +26 % in chunks, −4 % as is), so those keep the
         // one loop.
-        const CHUNK: usize = 8;
         if agents.len() <= SHORT_LIST {
             for o in agents {
                 if let Some((x, n, g)) = self.geometry(o, p, v) {
