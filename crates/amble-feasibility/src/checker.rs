@@ -21,6 +21,29 @@ fn le(x: f64, limit: f64) -> bool {
     x <= limit + TOL * limit.abs().max(1.0)
 }
 
+/// Largest heading offset `|θ − θr|` (rad) for which
+/// [`Checker::leaves_corridor`] tries [`lateral_reach`] before turning the
+/// footprint: past it the reach is too loose to pass where the turned box
+/// would not.
+const SMALL_TURN: f64 = 0.25;
+
+/// Bounds `[lo, hi]` of the lateral offset `v_x sin φ + v_y cos φ` of every
+/// body-frame vertex `v` over every turn `|φ| ≤ phi` (m), from
+/// `|sin φ| ≤ |φ|` and `1 − φ²/2 ≤ cos φ ≤ 1`, widened by 1e-9 m so
+/// that they also hold the rounded `sin_cos` values: a footprint whose
+/// reach is inside the bounds is inside them turned by any such angle.
+fn lateral_reach(vertices: &[[f64; 2]], phi: f64) -> [f64; 2] {
+    let c_min = 1.0 - 0.5 * phi * phi;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vertices {
+        let swing = v[0].abs() * phi;
+        let (a, b) = (v[1], v[1] * c_min);
+        lo = lo.min(a.min(b) - swing);
+        hi = hi.max(a.max(b) + swing);
+    }
+    [lo - 1e-9, hi + 1e-9]
+}
+
 /// What the checker found in one batch. Reused across cycles:
 /// [`Checker::check`] clears it and refills it without reallocating once it
 /// has held a batch of the same size.
@@ -462,6 +485,17 @@ impl Checker {
                     return false;
                 }
             }
+            // a lateral reach that holds the footprint turned by any angle
+            // up to |θ − θr| passes the row's bounds without turning it
+            // (no `sin_cos`; a car's disc never fits in its lane, while its
+            // heading offset stays small)
+            let phi = b.heading_offset[i].abs();
+            if phi <= SMALL_TURN {
+                let [lo, hi] = lateral_reach(self.footprint.vertices(), phi);
+                if le(env_right + m, d + lo) && le(d + hi, env_left - m) {
+                    return false;
+                }
+            }
             let (sn, cs) = b.heading_offset[i].sin_cos();
             // the turned footprint's box in the path frame against the
             // tightest bounds over its s-range: passes without a look-up
@@ -652,6 +686,33 @@ mod tests {
         let (r, l) = tightest_bounds(&c, 0.0, 2.5);
         assert!((r + 1.5).abs() < 1e-12 && (l - 1.25).abs() < 1e-12);
         assert_eq!(tightest_bounds(&c, -9.0, -1.0), (-2.0, 2.0));
+    }
+
+    proptest::proptest! {
+        /// The small turn's reach holds every vertex turned by any angle up
+        /// to `phi` (the rounded `sin_cos` values, as the turned box uses
+        /// them), and is tight to within `|v|·phi²`: a too-narrow reach
+        /// would pass a footprint that leaves the corridor.
+        #[test]
+        fn the_lateral_reach_holds_every_turn_up_to_phi(
+            pts in proptest::collection::vec((-2.5f64..2.5, -1.5f64..1.5), 1..8),
+            phi in 0.0f64..SMALL_TURN,
+            t in -1.0f64..1.0,
+        ) {
+            let v: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
+            let [lo, hi] = lateral_reach(&v, phi);
+            let (sn, cs) = (t * phi).sin_cos();
+            for p in &v {
+                let d = p[0] * sn + p[1] * cs;
+                proptest::prop_assert!(lo <= d && d <= hi, "{p:?} at {}: {d} not in [{lo}, {hi}]", t * phi);
+            }
+            // tight: the end turns reach within phi² of the bounds
+            let reach = |a: f64| v.iter().map(move |p| p[0] * a.sin() + p[1] * a.cos());
+            let top = reach(phi).chain(reach(-phi)).fold(f64::NEG_INFINITY, f64::max);
+            let bottom = reach(phi).chain(reach(-phi)).fold(f64::INFINITY, f64::min);
+            let slack = 3.0 * phi * phi + 1e-8;
+            proptest::prop_assert!(hi - top <= slack && bottom - lo <= slack);
+        }
     }
 
     #[test]

@@ -244,6 +244,48 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// The corridor check of a turned footprint against brute force: every
+    /// vertex turned by its sample's heading offset (up to ±0.4 rad, past
+    /// the checker's small-turn shortcut) and tested against the bounds at
+    /// its own `s`, in a corridor whose width changes along the path. The
+    /// shortcuts (the disc, the row's tightest bounds, the reach of a small
+    /// turn, the turned box) may only skip work, never change the verdict.
+    #[test]
+    fn turned_corridor_verdict_equals_every_vertex_tested(
+        fp in convex_footprint(),
+        offsets in prop::collection::vec(-0.4f64..0.4, SAMPLES),
+        widths in prop::collection::vec(0.8f64..3.0, 4),
+        lateral in -1.5f64..1.5,
+    ) {
+        let mut dev = device();
+        dev.footprint = fp.vertices().to_vec();
+        let mut wld = world(Vec::new());
+        let s_knots = vec![-5.0, 0.5, 1.0, 20.0];
+        let left = widths.clone();
+        let right: Vec<f64> = widths.iter().map(|w| -0.8 * w).collect();
+        wld.corridor = amble_world::Corridor::new(s_knots, right, left).unwrap();
+        let mut batch = crate::common::straight(0.5, lateral);
+        batch.heading_offset.copy_from_slice(&offsets);
+        let config = FeasibilityConfig { safety_margin: fp.margin(), ..FeasibilityConfig::default() };
+        let checker = Checker::new(config, &dev).unwrap();
+        let m = checker.footprint().margin();
+        let tol = |x: f64, limit: f64| x <= limit + amble_feasibility::TOL * limit.abs().max(1.0);
+        let brute = (0..SAMPLES).any(|i| {
+            let (sn, cs) = offsets[i].sin_cos();
+            checker.footprint().vertices().iter().any(|v| {
+                let d_v = batch.d[i] + v[0] * sn + v[1] * cs;
+                let s_v = batch.s[i] + v[0] * cs - v[1] * sn;
+                let (r, l) = wld.corridor.bounds(s_v);
+                !(tol(r + m, d_v) && tol(d_v, l - m))
+            })
+        });
+        prop_assert_eq!(checker.leaves_corridor(&batch, &wld, 0), brute);
+    }
+}
+
 /// A convex footprint: the hull of 3–8 random points (some with the body
 /// origin outside) and a margin in [0, 0.5) m; degenerate hulls, which
 /// `Footprint::new` refuses, are rejected cases.
