@@ -21,6 +21,34 @@ fn le(x: f64, limit: f64) -> bool {
     x <= limit + TOL * limit.abs().max(1.0)
 }
 
+/// [`Region::around`] the `(x, y)` samples of the converted rows of
+/// `batch`, grown by `pad`: the same box, each column scanned as a slice
+/// with a branch-free update (it vectorises; the iterator of pairs over
+/// the rows did not: 2.6 % of a baseline closed loop on a T-junction).
+fn samples_box(batch: &CandidateBatch, pad: f64) -> Option<Region> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in (0..batch.len()).filter(|&c| batch.converted[c]) {
+        let row = batch.row(c);
+        for (k, column) in [&batch.x[row.clone()], &batch.y[row]]
+            .into_iter()
+            .enumerate()
+        {
+            let (mut l, mut h) = (lo[k], hi[k]);
+            for &v in column {
+                // NaN and infinities fail the first test and are skipped
+                let finite = v.abs() < f64::INFINITY;
+                l = if finite && v < l { v } else { l };
+                h = if finite && v > h { v } else { h };
+            }
+            (lo[k], hi[k]) = (l, h);
+        }
+    }
+    (lo[0] <= hi[0] && lo[1] <= hi[1]).then(|| Region {
+        min: [lo[0] - pad, lo[1] - pad],
+        max: [hi[0] + pad, hi[1] + pad],
+    })
+}
+
 /// Largest heading offset `|θ − θr|` (rad) for which
 /// [`Checker::leaves_corridor`] tries [`lateral_reach`] before turning the
 /// footprint: past it the reach is too loose to pass where the turned box
@@ -284,23 +312,19 @@ impl Checker {
         let need = 2.0 * (self.footprint.bounding_radius() + self.footprint.margin());
         let slack = need - 1e-6 * (1.0 + need.abs() + widest.abs());
         self.disc_may_fit = widest.is_nan() || widest >= slack;
-        if self.active.contains(Reason::Collision) {
-            let points = (0..batch.len())
-                .filter(|&c| batch.converted[c])
-                .flat_map(|c| batch.row(c))
-                .map(|i| [batch.x[i], batch.y[i]]);
-            if let Some(region) = Region::around(points, self.footprint.query_radius()) {
-                let grid = Grid {
-                    dt: batch.dt,
-                    steps: batch.samples - 1,
-                };
-                // the agents' broad phase: only obstacles whose motion over
-                // the horizon reaches the candidates' region are placed
-                let t1 = t0 + grid.steps as f64 * grid.dt;
-                crate::agents_near(world, t0, t1, &region, &mut self.near);
-                self.collision
-                    .build_among(world, Some(&self.near), t0, grid, Some(region));
-            }
+        if self.active.contains(Reason::Collision)
+            && let Some(region) = samples_box(batch, self.footprint.query_radius())
+        {
+            let grid = Grid {
+                dt: batch.dt,
+                steps: batch.samples - 1,
+            };
+            // the agents' broad phase: only obstacles whose motion over
+            // the horizon reaches the candidates' region are placed
+            let t1 = t0 + grid.steps as f64 * grid.dt;
+            crate::agents_near(world, t0, t1, &region, &mut self.near);
+            self.collision
+                .build_among(world, Some(&self.near), t0, grid, Some(region));
         }
     }
 
@@ -689,6 +713,44 @@ mod tests {
     }
 
     proptest::proptest! {
+        /// The samples' box is [`Region::around`] the converted rows'
+        /// points, with non-finite coordinates (NaN, ±∞) skipped alike.
+        #[test]
+        fn the_samples_box_is_the_box_around_the_converted_points(
+            values in proptest::collection::vec(
+                proptest::prop_oneof![
+                    8 => -50.0f64..50.0,
+                    1 => proptest::strategy::Just(f64::NAN),
+                    1 => proptest::strategy::Just(f64::INFINITY),
+                    1 => proptest::strategy::Just(f64::NEG_INFINITY),
+                ],
+                2 * 4 * 7,
+            ),
+            converted in proptest::collection::vec(proptest::bool::ANY, 4),
+            pad in 0.0f64..2.0,
+        ) {
+            let mut b = CandidateBatch::default();
+            b.resize(4, 7);
+            let meta = amble_sampling::CandidateMeta {
+                t_end: 0.6,
+                s_end: 0.0,
+                s_d_end: 0.0,
+                s_dd_end: 0.0,
+                d_end: 0.0,
+                valid_samples: 7,
+                index: [0; 3],
+            };
+            b.meta = vec![meta; 4];
+            b.converted.copy_from_slice(&converted);
+            b.x.copy_from_slice(&values[..28]);
+            b.y.copy_from_slice(&values[28..]);
+            let points = (0..4)
+                .filter(|&c| b.converted[c])
+                .flat_map(|c| b.row(c))
+                .map(|i| [b.x[i], b.y[i]]);
+            proptest::prop_assert_eq!(samples_box(&b, pad), Region::around(points, pad));
+        }
+
         /// The small turn's reach holds every vertex turned by any angle up
         /// to `phi` (the rounded `sin_cos` values, as the turned box uses
         /// them), and is tight to within `|v|·phi²`: a too-narrow reach
