@@ -123,11 +123,73 @@ impl EndpointNn {
 }
 
 /// For each point, the distance to its nearest other point (exact). Points
-/// are `(s, d)`, m. All pairs by squared distance, then one `hypot` per
-/// point for its nearest: the same figures as `hypot` on every pair, at a
-/// fraction of the cost (a cycle has at most a few thousand points).
+/// are `(s, d)`, m. The nearest is the point of least squared distance
+/// (the lowest index among equals), its distance then taken by `hypot`:
+/// the same figures as `hypot` on every pair, at a fraction of the cost.
+/// The points are swept in order of `s`, each looking outward until the
+/// gap in `s` alone exceeds its nearest so far (a cycle's few thousand
+/// endpoints: was every pair, 12 % of a closed loop's whole run); with
+/// fewer than [`SWEEP_MIN`] points, or coordinates whose squares could
+/// overflow, every pair is compared instead. Both give the same bits (a
+/// test compares them).
 #[must_use]
 pub fn nearest_neighbour_distances(points: &[[f64; 2]]) -> Vec<f64> {
+    let n = points.len();
+    let sweepable = points
+        .iter()
+        .all(|p| p[0].abs() < SWEEP_LIMIT && p[1].abs() < SWEEP_LIMIT);
+    if n < SWEEP_MIN || !sweepable {
+        return nearest_by_all_pairs(points);
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_unstable_by(|&a, &b| points[a][0].total_cmp(&points[b][0]).then(a.cmp(&b)));
+    let mut out = vec![0.0; n];
+    for (r, &i) in order.iter().enumerate() {
+        let [xi, yi] = points[i];
+        let mut best = (f64::INFINITY, usize::MAX);
+        // false once the gap in s alone is past the nearest so far: every
+        // point farther along the order has at least that gap (rounding
+        // is monotone), and its squared distance at least its square
+        let mut look = |j: usize| {
+            let dx = xi - points[j][0];
+            let dx2 = dx * dx;
+            if dx2 > best.0 {
+                return false;
+            }
+            let dy = yi - points[j][1];
+            let d2 = dx2 + dy * dy;
+            if (d2, j) < best {
+                best = (d2, j);
+            }
+            true
+        };
+        for &j in &order[r + 1..] {
+            if !look(j) {
+                break;
+            }
+        }
+        for &j in order[..r].iter().rev() {
+            if !look(j) {
+                break;
+            }
+        }
+        let q = points[best.1];
+        out[i] = (xi - q[0]).hypot(yi - q[1]);
+    }
+    out
+}
+
+/// Fewest points [`nearest_neighbour_distances`] sweeps (below, every pair
+/// costs less than the sort).
+pub const SWEEP_MIN: usize = 32;
+
+/// Largest coordinate magnitude the sweep takes (m): below it no square
+/// or sum of two squares overflows.
+const SWEEP_LIMIT: f64 = 1e150;
+
+/// [`nearest_neighbour_distances`] by every pair: all pairs by squared
+/// distance, then one `hypot` per point for its nearest.
+fn nearest_by_all_pairs(points: &[[f64; 2]]) -> Vec<f64> {
     let n = points.len();
     if n < 2 {
         return Vec::new();
@@ -398,6 +460,39 @@ mod tests {
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 proptest::prop_assert_eq!(bits(&got), bits(&reference));
             }
+        }
+    }
+
+    proptest::proptest! {
+        /// The sweep gives the bits of every pair's search on lattices
+        /// (the regulated endpoints' shape: columns of equal `s`, rows of
+        /// equal `d`, many equal distances), jittered or not, with repeated
+        /// points, signed zeros and sizes past [`SWEEP_MIN`].
+        #[test]
+        fn the_sweep_equals_every_pair(
+            cells in proptest::collection::vec((-6i32..6, -6i32..6, 0u8..4), 0..300),
+            ds in 0.05f64..2.0,
+            dd in 0.05f64..2.0,
+            jitter in 0.0f64..1e-3,
+        ) {
+            let points: Vec<[f64; 2]> = cells
+                .iter()
+                .enumerate()
+                .map(|(k, &(a, b, kind))| {
+                    let wobble = jitter * ((k * 7919 % 13) as f64 - 6.0);
+                    match kind {
+                        0 => [f64::from(a) * ds, f64::from(b) * dd],
+                        1 => [f64::from(a) * ds + wobble, f64::from(b) * dd - wobble],
+                        2 => [-0.0 * f64::from(a), f64::from(b) * dd],
+                        _ => [f64::from(a) * ds * 1e-3, 0.0],
+                    }
+                })
+                .collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(
+                bits(&nearest_neighbour_distances(&points)),
+                bits(&nearest_by_all_pairs(&points))
+            );
         }
     }
 
