@@ -226,6 +226,8 @@ pub fn fill(
     batch.resize(specs.len(), ns);
     batch.meta.reserve(specs.len());
     let mut prev: Option<&CandidateSpec> = None;
+    // first rows of the longitudinal profile before this one and of this one
+    let mut blocks = (0, 0);
     for (c, spec) in specs.iter().enumerate() {
         let base = c * ns;
         // Rows of one longitudinal profile (in the baseline, every d1 of a
@@ -240,8 +242,28 @@ pub fn fill(
             ] {
                 v.copy_within(base - ns..base, base);
             }
+        } else if c > 0 {
+            blocks = (blocks.1, c);
         }
         prev = Some(spec);
+        // In the time form the lateral row depends on (T, d1) alone: the
+        // row at the same place one longitudinal profile back (in the
+        // baseline, the same d1 at the ṡ1 before) is copied when it has
+        // them, instead of the quintic being solved and evaluated again.
+        let back = blocks.0 + (c - blocks.1);
+        let lat_copied =
+            mode == LateralMode::HighSpeed && back < blocks.1 && same_lateral(&specs[back], spec);
+        if lat_copied {
+            let from = back * ns..back * ns + ns;
+            for v in [
+                &mut batch.d,
+                &mut batch.d_d,
+                &mut batch.d_dd,
+                &mut batch.d_ddd,
+            ] {
+                v.copy_within(from.clone(), base);
+            }
+        }
         let row = base..base + ns;
         let meta = fill_row(
             RowOut {
@@ -260,7 +282,7 @@ pub fn fill(
             start,
             spec,
             mode,
-            lon_copied,
+            [lon_copied, lat_copied],
         );
         match meta {
             Ok(m) => batch.meta.push(m),
@@ -271,6 +293,12 @@ pub fn fill(
         }
     }
     Ok(())
+}
+
+/// Whether two specs have bit-identical terminal time and lateral target
+/// (the time form's whole lateral row, from one start).
+fn same_lateral(a: &CandidateSpec, b: &CandidateSpec) -> bool {
+    a.t_end.to_bits() == b.t_end.to_bits() && a.d_end.to_bits() == b.d_end.to_bits()
 }
 
 /// Whether two specs have bit-identical longitudinal motion.
@@ -313,7 +341,7 @@ fn fill_row(
     start: &FrenetStart,
     spec: &CandidateSpec,
     mode: LateralMode,
-    lon_copied: bool,
+    [lon_copied, lat_copied]: [bool; 2],
 ) -> Result<CandidateMeta> {
     let t_end = spec.t_end;
     let ns = out.s.len();
@@ -335,6 +363,18 @@ fn fill_row(
             out.s_dd[k] = sdd;
             out.s_ddd[k] = sddd;
         }
+    }
+    if lat_copied {
+        // d … d⃛ of the row (padding included) are the copied row's; only
+        // the s-derivatives depend on this row's s(t)
+        for k in 0..ns {
+            (out.d_p[k], out.d_pp[k]) = if k < valid {
+                s_derivatives(out.s_d[k], out.s_dd[k], out.d_d[k], out.d_dd[k])
+            } else {
+                (0.0, 0.0)
+            };
+        }
+        return Ok(meta_of(spec, s_t, valid));
     }
     let d_end = [spec.d_end, 0.0, 0.0];
     // Lateral polynomial in σ (low speed) or t (high speed); `None` holds d0.
@@ -391,15 +431,20 @@ fn fill_row(
         out.d_p[k] = 0.0;
         out.d_pp[k] = 0.0;
     }
-    Ok(CandidateMeta {
-        t_end,
-        s_end: s_t,
+    Ok(meta_of(spec, s_t, valid))
+}
+
+/// The row's record: `spec`'s targets, `s(T)` and the samples up to `T`.
+fn meta_of(spec: &CandidateSpec, s_end: f64, valid: usize) -> CandidateMeta {
+    CandidateMeta {
+        t_end: spec.t_end,
+        s_end,
         s_d_end: spec.longitudinal.s_d1(),
         s_dd_end: spec.longitudinal.s_dd1(),
         d_end: spec.d_end,
         valid_samples: valid,
         index: spec.index,
-    })
+    }
 }
 
 /// Wraps `a ∈ (−3π, 3π]` to `(−π, π]` (sums of two angles in `(−π, π]`),

@@ -364,22 +364,30 @@ proptest! {
 }
 
 /// Rows that copy the previous row's longitudinal profile (and share its
-/// path look-ups) equal a row filled on its own.
+/// path look-ups), and in the time form the lateral row one longitudinal
+/// profile back, equal a row filled on its own, bit for bit in every
+/// column and record, for every row of the baseline's grid.
 #[test]
 fn shared_longitudinal_rows_equal_rows_filled_alone() {
     let (cfg, st, path) = (SamplingConfig::default(), start(), wavy());
     let specs = baseline_specs(&cfg, &st);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for mode in [LateralMode::LowSpeed, LateralMode::HighSpeed] {
-        let all = filled(mode, &st, &path);
+        let mut all = filled(mode, &st, &path);
         let mut one = CandidateBatch::default();
-        for c in [0, 7, 9, 455, 799] {
-            fill(&mut one, cfg.grid(), &st, &specs[c..=c], mode).unwrap();
+        for (c, spec) in specs.iter().enumerate() {
+            fill(&mut one, cfg.grid(), &st, std::slice::from_ref(spec), mode).unwrap();
             to_cartesian(&mut one, &path);
+            assert_eq!(one.meta[0], all.meta[c], "{mode:?} row {c}");
             let r = all.row(c);
-            assert_eq!(one.s, all.s[r.clone()]);
-            assert_eq!(one.d_pp, all.d_pp[r.clone()]);
-            assert_eq!(one.kappa, all.kappa[r.clone()]);
-            assert_eq!(one.kappa_dot, all.kappa_dot[r]);
+            for (k, (a, b)) in one
+                .per_sample_mut()
+                .into_iter()
+                .zip(all.per_sample_mut())
+                .enumerate()
+            {
+                assert_eq!(bits(a), bits(&b[r.clone()]), "{mode:?} row {c} column {k}");
+            }
         }
     }
 }
