@@ -21,34 +21,6 @@ fn le(x: f64, limit: f64) -> bool {
     x <= limit + TOL * limit.abs().max(1.0)
 }
 
-/// [`Region::around`] the `(x, y)` samples of the converted rows of
-/// `batch`, grown by `pad`: the same box, each column scanned as a slice
-/// with a branch-free update (it vectorises; the iterator of pairs over
-/// the rows did not: 2.6 % of a baseline closed loop on a T-junction).
-fn samples_box(batch: &CandidateBatch, pad: f64) -> Option<Region> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for c in (0..batch.len()).filter(|&c| batch.converted[c]) {
-        let row = batch.row(c);
-        for (k, column) in [&batch.x[row.clone()], &batch.y[row]]
-            .into_iter()
-            .enumerate()
-        {
-            let (mut l, mut h) = (lo[k], hi[k]);
-            for &v in column {
-                // NaN and infinities fail the first test and are skipped
-                let finite = v.abs() < f64::INFINITY;
-                l = if finite && v < l { v } else { l };
-                h = if finite && v > h { v } else { h };
-            }
-            (lo[k], hi[k]) = (l, h);
-        }
-    }
-    (lo[0] <= hi[0] && lo[1] <= hi[1]).then(|| Region {
-        min: [lo[0] - pad, lo[1] - pad],
-        max: [hi[0] + pad, hi[1] + pad],
-    })
-}
-
 /// Largest heading offset `|θ − θr|` (rad) for which
 /// [`Checker::leaves_corridor`] tries [`lateral_reach`] before turning the
 /// footprint: past it the reach is too loose to pass where the turned box
@@ -313,7 +285,7 @@ impl Checker {
         let slack = need - 1e-6 * (1.0 + need.abs() + widest.abs());
         self.disc_may_fit = widest.is_nan() || widest >= slack;
         if self.active.contains(Reason::Collision)
-            && let Some(region) = samples_box(batch, self.footprint.query_radius())
+            && let Some(region) = Region::around_samples(batch, self.footprint.query_radius())
         {
             let grid = Grid {
                 dt: batch.dt,
@@ -713,8 +685,8 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// The samples' box is [`Region::around`] the converted rows'
-        /// points, with non-finite coordinates (NaN, ±∞) skipped alike.
+        /// The samples' box is the box of the converted rows' points, a
+        /// coordinate that is NaN or ±∞ skipped, grown by the pad.
         #[test]
         fn the_samples_box_is_the_box_around_the_converted_points(
             values in proptest::collection::vec(
@@ -744,11 +716,19 @@ mod tests {
             b.converted.copy_from_slice(&converted);
             b.x.copy_from_slice(&values[..28]);
             b.y.copy_from_slice(&values[28..]);
-            let points = (0..4)
-                .filter(|&c| b.converted[c])
-                .flat_map(|c| b.row(c))
-                .map(|i| [b.x[i], b.y[i]]);
-            proptest::prop_assert_eq!(samples_box(&b, pad), Region::around(points, pad));
+            let rows = || (0..4).filter(|&c| b.converted[c]).flat_map(|c| b.row(c));
+            let finite = |column: &[f64]| {
+                let v: Vec<f64> = rows().map(|i| column[i]).filter(|v| v.is_finite()).collect();
+                (!v.is_empty()).then(|| {
+                    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                    (lo, v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+                })
+            };
+            let want = finite(&b.x).zip(finite(&b.y)).map(|((x0, x1), (y0, y1))| Region {
+                min: [x0 - pad, y0 - pad],
+                max: [x1 + pad, y1 + pad],
+            });
+            proptest::prop_assert_eq!(Region::around_samples(&b, pad), want);
         }
 
         /// The small turn's reach holds every vertex turned by any angle up

@@ -29,7 +29,7 @@
 
 use std::ops::Range;
 
-use amble_sampling::Grid;
+use amble_sampling::{CandidateBatch, Grid};
 use amble_world::{Obstacle, Pose, Shape as WorldShape, World};
 use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry2d_f64::math::{Pose as PPose, Rotation, Vector};
@@ -210,21 +210,29 @@ pub struct Region {
 }
 
 impl Region {
-    /// The box holding every finite point of `points`, grown by `pad` on
-    /// each side; `None` if no point is finite.
-    pub fn around(points: impl IntoIterator<Item = [f64; 2]>, pad: f64) -> Option<Region> {
+    /// The box holding every finite `(x, y)` sample of the converted rows
+    /// of `batch` (a coordinate that is NaN or ±∞ is skipped), grown by
+    /// `pad` on each side; `None` if no sample is finite. Each row's `x`
+    /// and `y` are scanned as slices with a branch-free update, which
+    /// vectorises (an iterator of points flattened from the rows did not:
+    /// 2.6 % of a baseline closed loop on a T-junction).
+    #[must_use]
+    pub fn around_samples(batch: &CandidateBatch, pad: f64) -> Option<Region> {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in points {
-            // NaN and infinities fail these tests and are skipped
-            for i in 0..2 {
-                if p[i].is_finite() {
-                    if p[i] < lo[i] {
-                        lo[i] = p[i];
-                    }
-                    if p[i] > hi[i] {
-                        hi[i] = p[i];
-                    }
+        for c in (0..batch.len()).filter(|&c| batch.converted[c]) {
+            let row = batch.row(c);
+            for (k, column) in [&batch.x[row.clone()], &batch.y[row]]
+                .into_iter()
+                .enumerate()
+            {
+                let (mut l, mut h) = (lo[k], hi[k]);
+                for &v in column {
+                    // NaN and infinities fail the first test and are skipped
+                    let finite = v.abs() < f64::INFINITY;
+                    l = if finite && v < l { v } else { l };
+                    h = if finite && v > h { v } else { h };
                 }
+                (lo[k], hi[k]) = (l, h);
             }
         }
         (lo[0] <= hi[0] && lo[1] <= hi[1]).then(|| Region {
