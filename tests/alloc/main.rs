@@ -148,6 +148,19 @@ fn a_warm_cycle_allocates_nothing() {
             }
         }
     }
+    // the screen before the refinement (`momentum.refine_best`, off by
+    // default) keeps its columns in buffers reserved with the batch
+    for (sc, device, steps) in &cases[..2] {
+        let mut config = PlannerConfig::for_method(Method::Proposed);
+        config.momentum.refine_best = 128;
+        let counts = allocations_per_cycle(sc, config, device.clone(), *steps);
+        if counts.iter().any(|c| c.allocations > 0 && !c.qp) {
+            failures.push(format!(
+                "{} proposed (refine_best 128): {counts:?}",
+                sc.name
+            ));
+        }
+    }
     eprintln!("{with_qp} of {warm} warm cycles ran the polish QP (clarabel)");
     assert!(
         second_looks > 0,

@@ -143,6 +143,17 @@ pub struct MomentumConfig {
     /// the screening table of docs/PERFORMANCE.md) it is measured against
     /// 0 for how often the winner changes.
     pub relinearise_best: usize,
+    /// Screening before the refinement: when > 0 (and fewer than the
+    /// batch), `J` is scored on every candidate's sampled polynomial and
+    /// only the `refine_best` lowest are refined (the first pass, then the
+    /// later passes on the [`relinearise_best`](Self::relinearise_best)
+    /// of them); every other candidate keeps its sampled polynomial and
+    /// its `J` there, and is checked and ranked as it is. 0 refines every
+    /// candidate. Not applied to low-speed batches with
+    /// [`KeepPath`](LowSpeedLateral::KeepPath). Default 0: the cost it
+    /// saves and how often it changes the winner are measured in the
+    /// screening table of docs/PERFORMANCE.md (`cargo xtask bench`).
+    pub refine_best: usize,
     /// QP solves of the polish, `F_int` relinearised between them. ≥ 1.
     /// Default 1.
     pub polish_passes: usize,
@@ -185,6 +196,7 @@ impl Default for MomentumConfig {
             w_eta: 1.0,
             passes: 2,
             relinearise_best: 64,
+            refine_best: 0,
             polish_passes: 1,
             polish_max_iter: 100,
             low_speed_lateral: LowSpeedLateral::RefineTime,

@@ -74,6 +74,9 @@ struct Scratch {
     /// Columns of the candidates that get the relinearised passes
     /// ([`MomentumConfig::relinearise_best`]), ascending.
     active: Vec<usize>,
+    /// Columns refined when [`MomentumConfig::refine_best`] screens the
+    /// batch before the refinement, ascending.
+    refined: Vec<usize>,
     /// Their jerks / right-hand sides, compact (`N × K`) per axis.
     us_k: Mat<f64>,
     ud_k: Mat<f64>,
@@ -118,6 +121,7 @@ impl Default for Scratch {
             b_d: Vec::new(),
             chol: Vec::new(),
             active: Vec::new(),
+            refined: Vec::new(),
             us_k: z(),
             ud_k: z(),
             rhs_cache: LongCache::default(),
@@ -547,7 +551,62 @@ impl Refiner {
             && config.relinearise_best < count
             && config.passes > 1
             && !keep_path;
-        for pass in 0..config.passes {
+        // Screening before the refinement: `J` of every candidate as
+        // sampled; only the `refine_best` best are refined, the others
+        // keep their rows and that `J`.
+        let prescreen = config.refine_best > 0 && config.refine_best < count && !keep_path;
+        if prescreen {
+            for j in 0..count {
+                let r = batch.row(first + j);
+                let (us, ud) = (
+                    scratch.us.col_as_slice_mut(j),
+                    scratch.ud.col_as_slice_mut(j),
+                );
+                for (k, i) in r.take(n).enumerate() {
+                    us[k] = batch.s_ddd[i];
+                    ud[k] = batch.d_ddd[i];
+                }
+            }
+            score_into(
+                problem,
+                targets,
+                sampled_ref,
+                first,
+                scratch,
+                terms,
+                *parallel,
+                &mut score_cache,
+            );
+            select_best(terms, config.refine_best, &mut scratch.active);
+            scratch.refined.clone_from(&scratch.active);
+            for pass in 0..config.passes {
+                let narrow =
+                    config.relinearise_best > 0 && config.relinearise_best < scratch.active.len();
+                if pass == 1 && narrow {
+                    for &j in &scratch.active {
+                        terms[j] = score_one(
+                            problem,
+                            targets,
+                            sampled_ref,
+                            first,
+                            scratch,
+                            j,
+                            &mut score_cache,
+                        );
+                    }
+                    keep_best(terms, config.relinearise_best, &mut scratch.active);
+                }
+                relinearise_subset(
+                    scratch,
+                    [&fac.l_s, &fac.l_d],
+                    &axis,
+                    [x0s, x0d],
+                    rhs,
+                    &mut b,
+                );
+            }
+        }
+        for pass in (0..config.passes).filter(|_| !prescreen) {
             if screen && pass > 0 {
                 if pass == 1 {
                     score_into(
@@ -651,15 +710,22 @@ impl Refiner {
             }
         }
 
-        // Write back, ξ_0 exactly, and score.
-        for j in 0..count {
+        // Write back, ξ_0 exactly, and score (screened out before the
+        // refinement: the rows stay as sampled).
+        let written = if prescreen {
+            scratch.refined.len()
+        } else {
+            count
+        };
+        for w in 0..written {
+            let j = if prescreen { scratch.refined[w] } else { w };
             scratch.xs.col_as_slice_mut(j)[..3].copy_from_slice(&x0s);
             scratch.xd.col_as_slice_mut(j)[..3].copy_from_slice(&x0d);
             let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
             let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
             write_row(batch, first + j, xs, xd, us, ud);
         }
-        if screen {
+        if screen || prescreen {
             // the first pass's terms stand for the others
             for &j in &scratch.active {
                 terms[j] = score_one(
@@ -848,11 +914,16 @@ impl Refiner {
         for m in [&mut self.scratch.us, &mut self.scratch.ud] {
             m.reserve(steps, candidates);
         }
-        let best = self.config.relinearise_best.min(candidates);
+        let best = self
+            .config
+            .relinearise_best
+            .max(self.config.refine_best)
+            .min(candidates);
         for m in [&mut self.scratch.us_k, &mut self.scratch.ud_k] {
             m.reserve(steps, best);
         }
         self.scratch.active.reserve(candidates);
+        self.scratch.refined.reserve(candidates);
         self.sampled.reserve(candidates, samples);
     }
 }
@@ -911,6 +982,12 @@ fn score_into<E: Environment + ?Sized>(
 fn select_best(terms: &[ObjectiveTerms], k: usize, active: &mut Vec<usize>) {
     active.clear();
     active.extend(0..terms.len());
+    keep_best(terms, k, active);
+}
+
+/// Keeps the `k` columns of `active` with the smallest `J` (ties by
+/// column), in ascending column order.
+fn keep_best(terms: &[ObjectiveTerms], k: usize, active: &mut Vec<usize>) {
     let key = |&j: &usize| (terms[j].total, j);
     let order = |a: &usize, b: &usize| {
         let (ta, ja) = key(a);

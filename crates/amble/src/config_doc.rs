@@ -290,6 +290,10 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
         "count; only this many lowest-J candidates get the later passes; 0 = all",
     ),
     (
+        "momentum.refine_best",
+        "count; only this many candidates, lowest J as sampled, are refined at all; 0 = all",
+    ),
+    (
         "momentum.polish_passes",
         "count; QP solves of the polish (1..=20)",
     ),

@@ -1,7 +1,9 @@
 //! The batched refinement: equal to per-candidate solves, exact start,
 //! cache behaviour, limits of the objective's weights.
 
-use amble_momentum::{MomentumConfig, Refiner, SPEED_EPS, SharedInputs, UniformEnvironment};
+use amble_momentum::{
+    MomentumConfig, Refiner, SPEED_EPS, SharedInputs, Trajectory, UniformEnvironment,
+};
 use amble_path::FrenetState;
 use approx::assert_relative_eq;
 
@@ -443,6 +445,77 @@ fn screening_relinearises_the_best_and_keeps_the_first_pass_for_the_rest() {
             &common::row_values(&every, c),
             &common::row_values(&all, c)
         ));
+        assert_eq!(every_terms[c].total.to_bits(), all_terms[c].total.to_bits());
+    }
+}
+
+#[test]
+fn screening_before_the_refinement_refines_the_best_as_sampled_and_keeps_the_rest() {
+    let xi0 = common::walker_start();
+    let ends = common::ends(&xi0, 3, 3, 4, 3.0);
+    let (b0, targets) = common::batch(xi0, &ends, 0.1, 30, 1.1);
+    let shared = common::shared(xi0, 31, 12.0);
+    let env = common::Street::default();
+    let run = |passes: usize, pre: usize| {
+        let mut r = Refiner::new(MomentumConfig {
+            passes,
+            relinearise_best: 0,
+            refine_best: pre,
+            ..MomentumConfig::default()
+        })
+        .unwrap();
+        let mut b = b0.clone();
+        let stats = r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
+        (b, stats.terms)
+    };
+    // J of every candidate as sampled, by the public objective
+    let r = Refiner::new(MomentumConfig::default()).unwrap();
+    let as_sampled: Vec<f64> = (0..targets.len())
+        .map(|c| {
+            let t = Trajectory::from_row(&b0, c);
+            r.objective(&t, &t, &targets[c], &shared, &env)
+                .unwrap()
+                .total
+        })
+        .collect();
+    let close = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-9 * (1.0 + y.abs()))
+    };
+    let k = 7;
+    let mut order: Vec<usize> = (0..targets.len()).collect();
+    order.sort_by(|&a, &b| as_sampled[a].total_cmp(&as_sampled[b]).then(a.cmp(&b)));
+    let best = &order[..k];
+    for passes in [1, 2] {
+        let (all, all_terms) = run(passes, 0);
+        let (screened, screened_terms) = run(passes, k);
+        for c in 0..targets.len() {
+            let got = common::row_values(&screened, c);
+            if best.contains(&c) {
+                // refined as when every candidate is
+                assert!(close(&got, &common::row_values(&all, c)), "candidate {c}");
+                let want = all_terms[c].total;
+                assert!((screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()));
+            } else {
+                // the row as sampled, bit for bit, and its J there
+                assert_eq!(got, common::row_values(&b0, c), "candidate {c}");
+                let want = as_sampled[c];
+                assert!(
+                    (screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                    "candidate {c}: {} vs {want}",
+                    screened_terms[c].total
+                );
+            }
+        }
+        // the refinement lowered J, so the screen changed the ranking's input
+        assert!(best.iter().all(|&c| all_terms[c].total < as_sampled[c]));
+    }
+    // K ≥ the batch: no screen
+    let (every, every_terms) = run(2, targets.len());
+    let (all, all_terms) = run(2, 0);
+    for c in 0..targets.len() {
+        assert_eq!(common::row_values(&every, c), common::row_values(&all, c));
         assert_eq!(every_terms[c].total.to_bits(), all_terms[c].total.to_bits());
     }
 }
