@@ -112,12 +112,15 @@ struct NearObstacles {
     busiest_ratio: f64,
 }
 
-/// Screening (`MomentumConfig::relinearise_best`): how often the winner
+/// Screening (`MomentumConfig::relinearise_best`, and before the
+/// refinement `MomentumConfig::refine_best`): how often the winner
 /// differs from refining every candidate with every pass, over every
 /// recorded state of the proposed method at level 2 (`all` checks).
 #[derive(Serialize)]
 struct Screening {
-    /// `relinearise_best` (0: every candidate).
+    /// `refine_best` (0: every candidate is refined).
+    refine_best: usize,
+    /// `relinearise_best` (0: every refined candidate).
     relinearise_best: usize,
     states: usize,
     /// States whose selected candidate differs from the one with 0.
@@ -461,9 +464,21 @@ fn screening(sc: &Scenario, stride: usize) -> Result<Vec<Screening>> {
     let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
     let mut reference: Vec<Option<usize>> = Vec::new();
     let mut rows = Vec::new();
-    for k in [0, 16, 32, 64, 128, 256] {
+    let pairs = [
+        (0, 0),
+        (0, 16),
+        (0, 32),
+        (0, 64),
+        (0, 128),
+        (0, 256),
+        (64, 64),
+        (128, 64),
+        (256, 64),
+    ];
+    for (pre, k) in pairs {
         let mut cfg = config(Method::Proposed, 2, FeasibilityMode::All);
         cfg.momentum.relinearise_best = k;
+        cfg.momentum.refine_best = pre;
         let mut planner = Planner::new(cfg, amble::device::bundled_vehicle())?;
         let mut out = Plan::default();
         let (mut ms, mut refine, mut winners) = (Vec::new(), Vec::new(), Vec::new());
@@ -475,7 +490,7 @@ fn screening(sc: &Scenario, stride: usize) -> Result<Vec<Screening>> {
             refine.push(out.timing.refinement_us);
             winners.push(out.selected);
         }
-        if k == 0 {
+        if (pre, k) == (0, 0) {
             reference.clone_from(&winners);
         }
         let differs = winners
@@ -484,6 +499,7 @@ fn screening(sc: &Scenario, stride: usize) -> Result<Vec<Screening>> {
             .filter(|(a, b)| a != b)
             .count();
         let row = Screening {
+            refine_best: pre,
             relinearise_best: k,
             states: picked.len(),
             winner_differs: differs,
@@ -492,7 +508,7 @@ fn screening(sc: &Scenario, stride: usize) -> Result<Vec<Screening>> {
             refinement_us_median: median(&mut refine),
         };
         eprintln!(
-            "screening relinearise_best {k}: winner differs in {differs}/{} states, median {:.3} ms (refinement {:.0} µs)",
+            "screening refine_best {pre}, relinearise_best {k}: winner differs in {differs}/{} states, median {:.3} ms (refinement {:.0} µs)",
             row.states, row.cycle_ms_median, row.refinement_us_median
         );
         rows.push(row);
@@ -923,11 +939,12 @@ fn markdown(r: &Report) -> String {
         }
     }
     if !r.screening.is_empty() {
-        s.push_str("\n| relinearise_best | states | winner differs | fraction | cycle ms | refinement µs |\n|---:|---:|---:|---:|---:|---:|\n");
+        s.push_str("\n| refine_best | relinearise_best | states | winner differs | fraction | cycle ms | refinement µs |\n|---:|---:|---:|---:|---:|---:|---:|\n");
         for x in &r.screening {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {:.3} | {:.3} | {:.0} |",
+                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.0} |",
+                x.refine_best,
                 x.relinearise_best,
                 x.states,
                 x.winner_differs,
