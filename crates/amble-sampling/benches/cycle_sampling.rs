@@ -95,6 +95,56 @@ fn bench(c: &mut Criterion) {
             acc
         });
     });
+    // The conversion's heading offset `atan2(ḋ, A)`, `A = ṡ(1 − κr d)`,
+    // on the time form's 24 800 samples of this batch: libm's call (what
+    // `to_cartesian` does), `atan(ḋ/A)` (valid for `A > 0`) and `wide`'s
+    // vector form in the portable build (docs/PERFORMANCE.md round 11).
+    fill(
+        &mut batch,
+        cfg.grid(),
+        &start,
+        &specs,
+        LateralMode::HighSpeed,
+    )
+    .expect("fill");
+    let (vn, vt): (Vec<f64>, Vec<f64>) = batch
+        .d_d
+        .iter()
+        .zip(&batch.s_d)
+        .map(|(&d_d, &s_d)| (d_d, s_d.max(1e-3)))
+        .unzip();
+    let mut theta = vec![0.0; vn.len()];
+    let mut group = c.benchmark_group("heading_offset_24800");
+    group.bench_function("libm_atan2", |b| {
+        b.iter(|| {
+            for ((t, &n), &a) in theta.iter_mut().zip(&vn).zip(&vt) {
+                *t = black_box(n).atan2(a);
+            }
+            black_box(theta[100])
+        });
+    });
+    group.bench_function("libm_atan_of_ratio", |b| {
+        b.iter(|| {
+            for ((t, &n), &a) in theta.iter_mut().zip(&vn).zip(&vt) {
+                *t = (black_box(n) / a).atan();
+            }
+            black_box(theta[100])
+        });
+    });
+    group.bench_function("wide_f64x4_atan2", |b| {
+        b.iter(|| {
+            let lanes = theta
+                .chunks_exact_mut(4)
+                .zip(vn.chunks_exact(4).zip(vt.chunks_exact(4)));
+            for (t, (n, a)) in lanes {
+                let n = wide::f64x4::from(<[f64; 4]>::try_from(black_box(n)).expect("4 lanes"));
+                let a = wide::f64x4::from(<[f64; 4]>::try_from(a).expect("4 lanes"));
+                t.copy_from_slice(&n.atan2(a).to_array());
+            }
+            black_box(theta[100])
+        });
+    });
+    group.finish();
     c.bench_function("baseline_terminals_800", |b| {
         let inputs = BaselineInputs {
             speed: 1.2,
