@@ -479,12 +479,16 @@ fn all_finite(c: &CartesianState) -> bool {
 #[inline]
 #[must_use]
 pub fn low_speed_cartesian_at(r: &PathPoint, f: &FrenetStateLowSpeed) -> Option<CartesianState> {
-    low_speed_kernel(&Frame::new(*r), f)
+    low_speed_kernel(&Frame::new(*r), f, None)
 }
 
 /// [`low_speed_cartesian_at`] with the path frame's `sin θr, cos θr` known.
 #[inline]
-fn low_speed_kernel(fr: &Frame, f: &FrenetStateLowSpeed) -> Option<CartesianState> {
+fn low_speed_kernel(
+    fr: &Frame,
+    f: &FrenetStateLowSpeed,
+    offset: Option<f64>,
+) -> Option<CartesianState> {
     let (r, sin_r, cos_r) = (&fr.r, fr.sin, fr.cos);
     let om = 1.0 - r.kappa * f.d;
     if om.is_nan() || om <= SINGULAR_ONE_MINUS_KAPPA_D {
@@ -502,8 +506,9 @@ fn low_speed_kernel(fr: &Frame, f: &FrenetStateLowSpeed) -> Option<CartesianStat
     let c = CartesianState {
         x: r.x - f.d * sin_r,
         y: r.y + f.d * cos_r,
-        // om > 0, so atan2(d′, om) = atan(d′/om), and atan is the cheaper call.
-        theta: wrap(r.theta + tan.atan()),
+        // om > 0, so atan2(d′, om) = atan(d′/om), and atan is the cheaper call
+        // (or the batch's vector form of it, [`heading_offsets`]).
+        theta: wrap(r.theta + offset.unwrap_or_else(|| tan.atan())),
         kappa,
         v: f.s_d * hyp,
         a: f.s_dd * hyp + f.s_d * f.s_d * sec * (f.d_p * kk - kd),
@@ -523,12 +528,12 @@ fn low_speed_kernel(fr: &Frame, f: &FrenetStateLowSpeed) -> Option<CartesianStat
 #[inline]
 #[must_use]
 pub fn time_cartesian_at(r: &PathPoint, f: &FrenetState) -> Option<CartesianState> {
-    time_kernel(&Frame::new(*r), f)
+    time_kernel(&Frame::new(*r), f, None)
 }
 
 /// [`time_cartesian_at`] with the path frame's `sin θr, cos θr` known.
 #[inline]
-fn time_kernel(fr: &Frame, f: &FrenetState) -> Option<CartesianState> {
+fn time_kernel(fr: &Frame, f: &FrenetState, offset: Option<f64>) -> Option<CartesianState> {
     let (r, sin_r, cos_r) = (&fr.r, fr.sin, fr.cos);
     let om = 1.0 - r.kappa * f.d;
     if om.is_nan() || om <= SINGULAR_ONE_MINUS_KAPPA_D {
@@ -554,7 +559,7 @@ fn time_kernel(fr: &Frame, f: &FrenetState) -> Option<CartesianState> {
         CartesianState {
             x,
             y,
-            theta: wrap(r.theta + vn.atan2(vt)),
+            theta: wrap(r.theta + offset.unwrap_or_else(|| vn.atan2(vt))),
             kappa: (vt * an - vn * at) / (v * v * v),
             v,
             a: (vt * at + vn * an) / v,
@@ -681,11 +686,11 @@ pub fn to_cartesian_while(
             }
             cached = Some(base);
         }
+        let mut offsets = [0.0; FRAME_CACHE];
+        if cacheable {
+            heading_offsets(mode, batch, base, &cache[..ns], &mut offsets[..ns]);
+        }
         let mut ok = true;
-        #[expect(
-            clippy::needless_range_loop,
-            reason = "j indexes a dozen columns and the cache, which is shorter than long rows"
-        )]
         for j in 0..ns {
             let k = base + j;
             let fr = if cacheable {
@@ -704,6 +709,7 @@ pub fn to_cartesian_while(
                         d_p: batch.d_p[k],
                         d_pp: batch.d_pp[k],
                     },
+                    cacheable.then_some(offsets[j]),
                 ),
                 LateralMode::HighSpeed => time_kernel(
                     &fr,
@@ -715,6 +721,7 @@ pub fn to_cartesian_while(
                         d_d: batch.d_d[k],
                         d_dd: batch.d_dd[k],
                     },
+                    cacheable.then_some(offsets[j]),
                 ),
             };
             if let Some(cs) = out {
@@ -764,6 +771,48 @@ pub fn to_cartesian_while(
     batch.len()
 }
 
+/// The heading offsets `Δθ` of one row's samples, four at a time with
+/// `wide`'s vector `atan2` / `atan` (within an ulp or so of libm's, and
+/// faster in the portable build: the `heading_offset_24800` bench):
+/// `atan2(ḋ, ṡ(1 − κr d))` in the time form, `atan(d′/(1 − κr d))` in the
+/// low-speed form, with the same operands as the kernels. Samples the
+/// kernels reject (`1 − κr d ≤ 1e-6`, non-finite) get whatever the vector
+/// call gives; the kernels never read them.
+fn heading_offsets(
+    mode: LateralMode,
+    batch: &CandidateBatch,
+    base: usize,
+    frames: &[Frame],
+    out: &mut [f64],
+) {
+    use wide::f64x4;
+    let (mut num, mut den) = ([0.0; FRAME_CACHE], [1.0; FRAME_CACHE]);
+    for (j, fr) in frames.iter().enumerate() {
+        let k = base + j;
+        let om = 1.0 - fr.r.kappa * batch.d[k];
+        match mode {
+            LateralMode::HighSpeed => {
+                num[j] = batch.d_d[k];
+                den[j] = batch.s_d[k] * om;
+            }
+            LateralMode::LowSpeed => num[j] = batch.d_p[k] * (1.0 / om),
+        }
+    }
+    let lanes = out.len().div_ceil(4) * 4;
+    for q in (0..lanes).step_by(4) {
+        let n = f64x4::from([num[q], num[q + 1], num[q + 2], num[q + 3]]);
+        let v = match mode {
+            LateralMode::HighSpeed => {
+                n.atan2(f64x4::from([den[q], den[q + 1], den[q + 2], den[q + 3]]))
+            }
+            LateralMode::LowSpeed => n.atan(),
+        }
+        .to_array();
+        let end = (q + 4).min(out.len());
+        out[q..end].copy_from_slice(&v[..end - q]);
+    }
+}
+
 /// Finite stand-in for a first sample that cannot be converted.
 fn placeholder(r: &PathPoint, d: f64) -> CartesianState {
     let p = r.offset(d);
@@ -795,4 +844,58 @@ pub fn row_frenet(
     batch
         .row(c)
         .map(|i| (batch.frenet_at(i), batch.cartesian_at(i)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The vector heading offsets are libm's `atan2(ḋ, ṡ(1 − κr d))`
+        /// (time form) and `atan(d′/(1 − κr d))` (low-speed form) within
+        /// a few ulps, sample for sample, for every row length the frame
+        /// cache holds and a row that does not start at 0.
+        #[test]
+        fn vector_heading_offsets_match_libm(
+            ns in 1usize..=FRAME_CACHE,
+            seed in any::<u64>(),
+            high in any::<bool>(),
+        ) {
+            let mut b = CandidateBatch::default();
+            b.resize(2, ns);
+            let mut x = seed | 1;
+            let mut r = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let base = ns;
+            let mut frames = vec![Frame::ZERO; ns];
+            for (j, fr) in frames.iter_mut().enumerate() {
+                let k = base + j;
+                fr.r.kappa = (r() - 0.5) * 0.4;
+                b.d[k] = (r() - 0.5) * 4.0;
+                b.d_d[k] = (r() - 0.5) * 2.0;
+                b.s_d[k] = r() * 3.0;
+                b.d_p[k] = (r() - 0.5) * 2.0;
+            }
+            let mode = if high { LateralMode::HighSpeed } else { LateralMode::LowSpeed };
+            let mut out = vec![f64::NAN; ns];
+            heading_offsets(mode, &b, base, &frames, &mut out);
+            for (j, (fr, got)) in frames.iter().zip(&out).enumerate() {
+                let k = base + j;
+                let om = 1.0 - fr.r.kappa * b.d[k];
+                let want = match mode {
+                    LateralMode::HighSpeed => b.d_d[k].atan2(b.s_d[k] * om),
+                    LateralMode::LowSpeed => (b.d_p[k] * (1.0 / om)).atan(),
+                };
+                prop_assert!(
+                    (got - want).abs() <= 4.0 * f64::EPSILON,
+                    "sample {j} of {ns}: {got} against libm's {want}"
+                );
+            }
+        }
+    }
 }
