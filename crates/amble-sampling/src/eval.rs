@@ -615,7 +615,10 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 
 /// Exact Frenet → Cartesian for every sample of the batch (low-speed
 /// formulas from `d′, d″` in [`LateralMode::LowSpeed`], time-form formulas
-/// in [`LateralMode::HighSpeed`]), writing `x, y, θ, κ, κ̇, v, a`.
+/// in [`LateralMode::HighSpeed`]), writing `x, y, θ, κ, κ̇, v, a`. The
+/// heading offset `θ − θr` of rows of up to 64 samples comes from `wide`'s
+/// vector `atan2` / `atan`, within a few ulps of the libm call of
+/// [`time_cartesian_at`] / [`low_speed_cartesian_at`].
 ///
 /// `κ̇` is the forward difference on the grid, `κ̇_k = (κ_{k+1} − κ_k)/dt`,
 /// the last sample repeating the previous one (the peer's Δκ/dt form, not
