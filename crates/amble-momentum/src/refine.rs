@@ -541,20 +541,17 @@ impl Refiner {
         b.cache.invalidate();
         let mut score_cache = std::mem::take(&mut scratch.score_cache);
         score_cache.invalidate();
-        // Screening: after the first pass (the exact quadratic refinement
-        // of every candidate, linearised at its sampled polynomial), the
-        // relinearised passes run on the `relinearise_best` candidates best
-        // by `J`; the others keep the first pass's solution.
+        // Screening. Before the refinement (`refine_best`): `J` of every
+        // candidate as sampled, and only the best are refined; the others
+        // keep their rows and that `J`. After the first pass
+        // (`relinearise_best`): the relinearised passes run on the best by
+        // `J` of the columns refined so far; the others keep the first
+        // pass's solution. `subset`: the passes run on `scratch.active`
+        // alone, not on every column.
         let keep_path = config.low_speed_lateral == LowSpeedLateral::KeepPath
             && batch.mode == Some(LateralMode::LowSpeed);
-        let screen = config.relinearise_best > 0
-            && config.relinearise_best < count
-            && config.passes > 1
-            && !keep_path;
-        // Screening before the refinement: `J` of every candidate as
-        // sampled; only the `refine_best` best are refined, the others
-        // keep their rows and that `J`.
         let prescreen = config.refine_best > 0 && config.refine_best < count && !keep_path;
+        let mut subset = false;
         if prescreen {
             for j in 0..count {
                 let r = batch.row(first + j);
@@ -579,10 +576,16 @@ impl Refiner {
             );
             select_best(terms, config.refine_best, &mut scratch.active);
             scratch.refined.clone_from(&scratch.active);
-            for pass in 0..config.passes {
-                let narrow =
-                    config.relinearise_best > 0 && config.relinearise_best < scratch.active.len();
-                if pass == 1 && narrow {
+            subset = true;
+        }
+        for pass in 0..config.passes {
+            let width = if subset { scratch.active.len() } else { count };
+            if pass == 1
+                && config.relinearise_best > 0
+                && config.relinearise_best < width
+                && !keep_path
+            {
+                if subset {
                     for &j in &scratch.active {
                         terms[j] = score_one(
                             problem,
@@ -595,20 +598,7 @@ impl Refiner {
                         );
                     }
                     keep_best(terms, config.relinearise_best, &mut scratch.active);
-                }
-                relinearise_subset(
-                    scratch,
-                    [&fac.l_s, &fac.l_d],
-                    &axis,
-                    [x0s, x0d],
-                    rhs,
-                    &mut b,
-                );
-            }
-        }
-        for pass in (0..config.passes).filter(|_| !prescreen) {
-            if screen && pass > 0 {
-                if pass == 1 {
+                } else {
                     score_into(
                         problem,
                         targets,
@@ -621,6 +611,9 @@ impl Refiner {
                     );
                     select_best(terms, config.relinearise_best, &mut scratch.active);
                 }
+                subset = true;
+            }
+            if subset {
                 relinearise_subset(
                     scratch,
                     [&fac.l_s, &fac.l_d],
@@ -687,9 +680,7 @@ impl Refiner {
 
         // Low-speed batches with the sampled path kept: the lateral state is
         // d(s(t)) of the refined s(t).
-        if config.low_speed_lateral == LowSpeedLateral::KeepPath
-            && batch.mode == Some(LateralMode::LowSpeed)
-        {
+        if keep_path {
             for j in 0..count {
                 let table = sampled.path(first + j);
                 let (xs, us) = (scratch.xs.col_as_slice(j), scratch.us.col_as_slice(j));
@@ -725,8 +716,8 @@ impl Refiner {
             let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
             write_row(batch, first + j, xs, xd, us, ud);
         }
-        if screen || prescreen {
-            // the first pass's terms stand for the others
+        if subset {
+            // the terms scored before stand for the others
             for &j in &scratch.active {
                 terms[j] = score_one(
                     problem,

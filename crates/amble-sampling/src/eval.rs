@@ -675,6 +675,8 @@ pub fn to_cartesian_while(
     let cacheable = ns <= FRAME_CACHE;
     let mut cache = [Frame::ZERO; FRAME_CACHE];
     let mut cached: Option<usize> = None;
+    // each row's heading offsets (rows the cache holds), [`heading_offsets`]
+    let mut offsets = [0.0; FRAME_CACHE];
     for c in 0..batch.len() {
         if c > 0 && c % CONVERT_CHUNK == 0 && !more() {
             batch.converted[c..].fill(false);
@@ -689,7 +691,6 @@ pub fn to_cartesian_while(
             }
             cached = Some(base);
         }
-        let mut offsets = [0.0; FRAME_CACHE];
         if cacheable {
             heading_offsets(mode, batch, base, &cache[..ns], &mut offsets[..ns]);
         }

@@ -2,9 +2,11 @@
 //! cache behaviour, limits of the objective's weights.
 
 use amble_momentum::{
-    MomentumConfig, Refiner, SPEED_EPS, SharedInputs, Trajectory, UniformEnvironment,
+    MomentumConfig, ObjectiveTerms, Refiner, SPEED_EPS, SharedInputs, TerminalTarget, Trajectory,
+    UniformEnvironment,
 };
 use amble_path::FrenetState;
+use amble_sampling::CandidateBatch;
 use approx::assert_relative_eq;
 
 use crate::common::{self, End, Frozen, Street};
@@ -390,25 +392,57 @@ fn shape_errors_are_reported_not_panicked() {
     assert!(SharedInputs::new(xi0, vec![[0.0; 2]; N + 1], 0.0).is_err());
 }
 
+/// The screening tests' batch: the walker's start, a 3 × 3 × 4 lattice,
+/// and `Street`, a state-dependent environment (saturated cues, `F_int`),
+/// so that the second pass moves every candidate.
+struct ScreeningCase {
+    b0: CandidateBatch,
+    targets: Vec<TerminalTarget>,
+    shared: SharedInputs,
+    env: Street,
+}
+
+impl ScreeningCase {
+    fn new() -> Self {
+        let xi0 = common::walker_start();
+        let ends = common::ends(&xi0, 3, 3, 4, 3.0);
+        let (b0, targets) = common::batch(xi0, &ends, 0.1, 30, 1.1);
+        Self {
+            b0,
+            targets,
+            shared: common::shared(xi0, 31, 12.0),
+            env: Street::default(),
+        }
+    }
+
+    /// A copy of the batch refined with `config`, and its terms.
+    fn run(&self, config: MomentumConfig) -> (CandidateBatch, Vec<ObjectiveTerms>) {
+        let mut r = Refiner::new(config).unwrap();
+        let mut b = self.b0.clone();
+        let stats = r
+            .refine_batch(&mut b, &self.targets, &self.shared, &self.env)
+            .unwrap();
+        (b, stats.terms)
+    }
+}
+
+/// Every value of `a` within 1e-9 (relative) of `b`'s.
+fn close(a: &[f64], b: &[f64]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| (x - y).abs() <= 1e-9 * (1.0 + y.abs()))
+}
+
 #[test]
 fn screening_relinearises_the_best_and_keeps_the_first_pass_for_the_rest() {
-    // Street: a state-dependent environment (saturated cues, F_int), so the
-    // second pass moves every candidate.
-    let xi0 = common::walker_start();
-    let ends = common::ends(&xi0, 3, 3, 4, 3.0);
-    let (b0, targets) = common::batch(xi0, &ends, 0.1, 30, 1.1);
-    let shared = common::shared(xi0, 31, 12.0);
-    let env = common::Street::default();
+    let case = ScreeningCase::new();
+    let targets = &case.targets;
     let run = |passes: usize, best: usize| {
-        let mut r = Refiner::new(MomentumConfig {
+        case.run(MomentumConfig {
             passes,
             relinearise_best: best,
             ..MomentumConfig::default()
         })
-        .unwrap();
-        let mut b = b0.clone();
-        let stats = r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
-        (b, stats.terms)
     };
     let (all, all_terms) = run(2, 0);
     let (first, first_terms) = run(1, 0);
@@ -418,11 +452,6 @@ fn screening_relinearises_the_best_and_keeps_the_first_pass_for_the_rest() {
     let mut order: Vec<usize> = (0..targets.len()).collect();
     order.sort_by(|&a, &b| first_terms[a].total.total_cmp(&first_terms[b].total));
     let best = &order[..k];
-    let close = |a: &[f64], b: &[f64]| {
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (x - y).abs() <= 1e-9 * (1.0 + y.abs()))
-    };
     let mut moved = 0;
     for c in 0..targets.len() {
         let got = common::row_values(&screened, c);
@@ -451,38 +480,24 @@ fn screening_relinearises_the_best_and_keeps_the_first_pass_for_the_rest() {
 
 #[test]
 fn screening_before_the_refinement_refines_the_best_as_sampled_and_keeps_the_rest() {
-    let xi0 = common::walker_start();
-    let ends = common::ends(&xi0, 3, 3, 4, 3.0);
-    let (b0, targets) = common::batch(xi0, &ends, 0.1, 30, 1.1);
-    let shared = common::shared(xi0, 31, 12.0);
-    let env = common::Street::default();
+    let case = ScreeningCase::new();
+    let (b0, targets, shared, env) = (&case.b0, &case.targets, &case.shared, &case.env);
     let run = |passes: usize, pre: usize| {
-        let mut r = Refiner::new(MomentumConfig {
+        case.run(MomentumConfig {
             passes,
             relinearise_best: 0,
             refine_best: pre,
             ..MomentumConfig::default()
         })
-        .unwrap();
-        let mut b = b0.clone();
-        let stats = r.refine_batch(&mut b, &targets, &shared, &env).unwrap();
-        (b, stats.terms)
     };
     // J of every candidate as sampled, by the public objective
     let r = Refiner::new(MomentumConfig::default()).unwrap();
     let as_sampled: Vec<f64> = (0..targets.len())
         .map(|c| {
-            let t = Trajectory::from_row(&b0, c);
-            r.objective(&t, &t, &targets[c], &shared, &env)
-                .unwrap()
-                .total
+            let t = Trajectory::from_row(b0, c);
+            r.objective(&t, &t, &targets[c], shared, env).unwrap().total
         })
         .collect();
-    let close = |a: &[f64], b: &[f64]| {
-        a.iter()
-            .zip(b)
-            .all(|(x, y)| (x - y).abs() <= 1e-9 * (1.0 + y.abs()))
-    };
     let k = 7;
     let mut order: Vec<usize> = (0..targets.len()).collect();
     order.sort_by(|&a, &b| as_sampled[a].total_cmp(&as_sampled[b]).then(a.cmp(&b)));
@@ -499,7 +514,7 @@ fn screening_before_the_refinement_refines_the_best_as_sampled_and_keeps_the_res
                 assert!((screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()));
             } else {
                 // the row as sampled, bit for bit, and its J there
-                assert_eq!(got, common::row_values(&b0, c), "candidate {c}");
+                assert_eq!(got, common::row_values(b0, c), "candidate {c}");
                 let want = as_sampled[c];
                 assert!(
                     (screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()),
