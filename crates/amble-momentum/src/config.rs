@@ -150,9 +150,15 @@ pub struct MomentumConfig {
     /// of them); every other candidate keeps its sampled polynomial and
     /// its `J` there, and is checked and ranked as it is. 0 refines every
     /// candidate. Not applied to low-speed batches with
-    /// [`KeepPath`](LowSpeedLateral::KeepPath). Default 0: the cost it
-    /// saves and how often it changes the winner are measured in the
-    /// screening table of docs/PERFORMANCE.md (`cargo xtask bench`).
+    /// [`KeepPath`](LowSpeedLateral::KeepPath). Default 0 (off), on the
+    /// tuning set of `scenarios/sets.toml` (`cargo xtask experiments --set
+    /// tuning`): with 128 the proposed feasible share fell from 0.98–0.99
+    /// to 0.87–0.91 on its four T-junctions and from 0.80–0.85 to
+    /// 0.33–0.41 on its three walkways, the unrefined quintics breaking the
+    /// limits. The cost it saves and how often it changes the winner are
+    /// in the screening table of docs/PERFORMANCE.md (`cargo xtask bench`,
+    /// on ZAM_Tjunction-1_100_T-1 of the report set: measured, not used to
+    /// choose).
     pub refine_best: usize,
     /// QP solves of the polish, `F_int` relinearised between them. ≥ 1.
     /// Default 1.
