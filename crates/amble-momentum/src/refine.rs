@@ -67,8 +67,8 @@ struct Scratch {
     /// Free responses `F ξ_0` and one column's linear term, per axis.
     fs: Vec<f64>,
     fd: Vec<f64>,
-    b_s: Vec<f64>,
-    b_d: Vec<f64>,
+    /// Linear terms of [`LANES`] columns, per axis.
+    b: [[Vec<f64>; 2]; LANES],
     /// faer's Cholesky workspace.
     chol: Vec<std::mem::MaybeUninit<u8>>,
     /// Columns of the candidates that get the relinearised passes
@@ -86,10 +86,11 @@ struct Scratch {
     score_cache: LongCache,
 }
 
-/// One worker's buffers for right-hand sides: one column's linear terms per
-/// axis and the longitudinal environment of the column before.
+/// One worker's buffers for right-hand sides: the linear terms of up to
+/// [`LANES`] columns per axis and the longitudinal environment of the
+/// column before.
 struct RhsBuf {
-    b: [Vec<f64>; 2],
+    b: [[Vec<f64>; 2]; LANES],
     cache: LongCache,
 }
 
@@ -117,8 +118,7 @@ impl Default for Scratch {
             sigma2: Vec::new(),
             fs: Vec::new(),
             fd: Vec::new(),
-            b_s: Vec::new(),
-            b_d: Vec::new(),
+            b: Default::default(),
             chol: Vec::new(),
             active: Vec::new(),
             refined: Vec::new(),
@@ -507,34 +507,32 @@ impl Refiner {
 
         let axis = Axis::new(dt);
         let sampled_ref = &*sampled;
-        // Right-hand side −Gᵀ(Q F ξ_0 + q) of candidate column j, with one
-        // column's linear terms in (b_s, b_d).
-        let rhs = |j: usize, [xs, xd]: [&[f64]; 2], [us, ud]: [&mut [f64]; 2], buf: &mut RhsBuf| {
-            let [b_s, b_d] = &mut buf.b;
+        // The terms `Q F ξ_0 + q` of candidate column j, per axis into
+        // (b_s, b_d): `Rhs` turns them into the right-hand side
+        // −Gᵀ(Q F ξ_0 + q).
+        let lin = |j: usize,
+                   [xs, xd]: [&[f64]; 2],
+                   [b_s, b_d]: [&mut [f64]; 2],
+                   cache: &mut LongCache| {
             let (ps, pd) = sampled_ref.get(first + j, n1).expect("stored above");
-            problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(&mut buf.cache));
+            problem.linear(&targets[j], ps, pd, xs, xd, b_s, b_d, Some(cache));
             for (b, (q, f)) in b_s.iter_mut().zip(fac.hess.qs.iter().zip(fs)) {
                 *b += q * f;
             }
             for (b, (q, f)) in b_d.iter_mut().zip(fac.hess.qd.iter().zip(fd)) {
                 *b += q * f;
             }
-            adjoint(&axis, b_s, us);
-            adjoint(&axis, b_d, ud);
-            let c0 = problem.first_jerk_rhs();
-            if let (Some(a), Some(b)) = (us.first_mut(), ud.first_mut()) {
-                *a += c0[0];
-                *b += c0[1];
-            }
+        };
+        let rhs = Rhs {
+            lin: &lin,
+            axis: &axis,
+            c0: problem.first_jerk_rhs(),
         };
         let mut b = RhsBuf {
-            b: [
-                std::mem::take(&mut scratch.b_s),
-                std::mem::take(&mut scratch.b_d),
-            ],
+            b: std::mem::take(&mut scratch.b),
             cache: std::mem::take(&mut scratch.rhs_cache),
         };
-        for v in &mut b.b {
+        for v in b.b.iter_mut().flatten() {
             v.resize(rows, 0.0);
         }
         // this problem's environment: nothing kept from the last one
@@ -619,7 +617,7 @@ impl Refiner {
                     [&fac.l_s, &fac.l_d],
                     &axis,
                     [x0s, x0d],
-                    rhs,
+                    &rhs,
                     &mut b,
                 );
                 continue;
@@ -631,22 +629,18 @@ impl Refiner {
                     [&scratch.xs, &scratch.xd],
                 )
                 .for_each_init(
-                    || RhsBuf {
-                        b: [vec![0.0; rows], vec![0.0; rows]],
-                        cache: LongCache::default(),
-                    },
-                    |b, (j, u, x)| rhs(j, x, u, b),
+                    || ([vec![0.0; rows], vec![0.0; rows]], LongCache::default()),
+                    |(lane, cache), (j, u, x)| rhs.one(j, x, u, lane, cache),
                 );
             } else {
-                for j in 0..count {
-                    let (us, ud) = (&mut scratch.us, &mut scratch.ud);
-                    rhs(
-                        j,
-                        [scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j)],
-                        [us.col_as_slice_mut(j), ud.col_as_slice_mut(j)],
-                        &mut b,
-                    );
-                }
+                let x = cols(&scratch.xs).zip(cols(&scratch.xd));
+                let u = cols_mut(&mut scratch.us).zip(cols_mut(&mut scratch.ud));
+                rhs.columns(
+                    x.zip(u)
+                        .enumerate()
+                        .map(|(j, ((xs, xd), (us, ud)))| (j, [xs, xd], [us, ud])),
+                    &mut b,
+                );
             }
             // One multi-right-hand-side solve per axis: H U = −Gᵀ(…).
             for (l, u) in [(&fac.l_s, &mut scratch.us), (&fac.l_d, &mut scratch.ud)] {
@@ -665,16 +659,11 @@ impl Refiner {
                 )
                 .for_each(|(_, x, u)| forward(u, x));
             } else {
-                for j in 0..count {
-                    let (xs, xd) = (&mut scratch.xs, &mut scratch.xd);
-                    forward(
-                        [scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j)],
-                        [xs.col_as_slice_mut(j), xd.col_as_slice_mut(j)],
-                    );
-                }
+                simulate_all(&axis, x0s, cols(&scratch.us), cols_mut(&mut scratch.xs));
+                simulate_all(&axis, x0d, cols(&scratch.ud), cols_mut(&mut scratch.xd));
             }
         }
-        [scratch.b_s, scratch.b_d] = b.b;
+        scratch.b = b.b;
         scratch.rhs_cache = b.cache;
         (scratch.fs, scratch.fd) = (fs_buf, fd_buf);
 
@@ -1001,35 +990,149 @@ fn relinearise_subset(
     [l_s, l_d]: [&Mat<f64>; 2],
     axis: &Axis,
     [x0s, x0d]: [[f64; 3]; 2],
-    rhs: impl Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut RhsBuf),
+    rhs: &Rhs<'_, impl Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut LongCache)>,
     b: &mut RhsBuf,
 ) {
     let (k, n) = (scratch.active.len(), scratch.us.nrows());
     for m in [&mut scratch.us_k, &mut scratch.ud_k] {
         m.resize_with(n, k, |_, _| 0.0);
     }
-    for (a, &j) in scratch.active.iter().enumerate() {
-        rhs(
-            j,
-            [scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j)],
-            [
-                scratch.us_k.col_as_slice_mut(a),
-                scratch.ud_k.col_as_slice_mut(a),
-            ],
-            b,
-        );
-    }
+    let active = &scratch.active;
+    let x = picked(cols(&scratch.xs).zip(cols(&scratch.xd)), active);
+    let u = cols_mut(&mut scratch.us_k).zip(cols_mut(&mut scratch.ud_k));
+    rhs.columns(
+        active
+            .iter()
+            .zip(x.zip(u))
+            .map(|(&j, ((xs, xd), (us, ud)))| (j, [xs, xd], [us, ud])),
+        b,
+    );
     for (l, u) in [(l_s, &mut scratch.us_k), (l_d, &mut scratch.ud_k)] {
         solve_lower_triangular_in_place(l.as_ref(), u.as_mut(), Par::Seq);
         solve_upper_triangular_in_place(l.transpose(), u.as_mut(), Par::Seq);
     }
+    let active = &scratch.active;
+    simulate_all(
+        axis,
+        x0s,
+        cols(&scratch.us_k),
+        picked(cols_mut(&mut scratch.xs), active),
+    );
+    simulate_all(
+        axis,
+        x0d,
+        cols(&scratch.ud_k),
+        picked(cols_mut(&mut scratch.xd), active),
+    );
     for (a, &j) in scratch.active.iter().enumerate() {
         let (us, ud) = (scratch.us_k.col_as_slice(a), scratch.ud_k.col_as_slice(a));
-        simulate(axis, x0s, us, scratch.xs.col_as_slice_mut(j));
-        simulate(axis, x0d, ud, scratch.xd.col_as_slice_mut(j));
         scratch.us.col_as_slice_mut(j).copy_from_slice(us);
         scratch.ud.col_as_slice_mut(j).copy_from_slice(ud);
     }
+}
+
+/// The items `active` (ascending indices) of `items`, in that order.
+fn picked<'a, T>(
+    items: impl Iterator<Item = T> + 'a,
+    active: &'a [usize],
+) -> impl Iterator<Item = T> + 'a {
+    debug_assert!(active.is_sorted_by(|a, b| a < b), "ascending columns");
+    let mut next = active.iter().copied().peekable();
+    items
+        .enumerate()
+        .filter_map(move |(j, c)| next.next_if_eq(&j).map(|_| c))
+}
+
+/// How a column's right-hand side `−Gᵀ(Q F ξ_0 + q)` is made: `lin` writes
+/// its terms `Q F ξ_0 + q` per axis (with the longitudinal environment of
+/// the column before in the cache), then the costate recursion
+/// ([`adjoint`]) and the first jerk's constant `c0`.
+struct Rhs<'a, L> {
+    lin: &'a L,
+    axis: &'a Axis,
+    c0: [f64; 2],
+}
+
+impl<L: Fn(usize, [&[f64]; 2], [&mut [f64]; 2], &mut LongCache)> Rhs<'_, L> {
+    /// The right-hand side of column `j`, at its stacked states `x`, into
+    /// its jerks `u` (per axis), with `b` for the terms.
+    fn one(
+        &self,
+        j: usize,
+        x: [&[f64]; 2],
+        [us, ud]: [&mut [f64]; 2],
+        [b_s, b_d]: &mut [Vec<f64>; 2],
+        cache: &mut LongCache,
+    ) {
+        (self.lin)(j, x, [b_s, b_d], cache);
+        adjoint(self.axis, b_s, us);
+        adjoint(self.axis, b_d, ud);
+        self.first(us, ud);
+    }
+
+    /// [`one`](Self::one) of every column of `items` (`(j, x, u)`, in
+    /// order), the costate recursions of [`LANES`] columns interleaved
+    /// ([`adjoint_lanes`]: the same bits as one at a time).
+    fn columns<'c>(
+        &self,
+        items: impl Iterator<Item = (usize, [&'c [f64]; 2], [&'c mut [f64]; 2])>,
+        buf: &mut RhsBuf,
+    ) {
+        let mut items = items.peekable();
+        while items.peek().is_some() {
+            let mut us: [&mut [f64]; LANES] = Default::default();
+            let mut ud: [&mut [f64]; LANES] = Default::default();
+            let mut m = 0;
+            while m < LANES {
+                let Some((j, x, [s, d])) = items.next() else {
+                    break;
+                };
+                let [b_s, b_d] = &mut buf.b[m];
+                (self.lin)(j, x, [b_s, b_d], &mut buf.cache);
+                (us[m], ud[m]) = (s, d);
+                m += 1;
+            }
+            if m == LANES {
+                let axis = |i: usize| std::array::from_fn(|c| buf.b[c][i].as_slice());
+                adjoint_lanes(self.axis, axis(0), &mut us);
+                adjoint_lanes(self.axis, axis(1), &mut ud);
+            } else {
+                for ((b, s), d) in buf.b.iter().zip(&mut us).zip(&mut ud).take(m) {
+                    adjoint(self.axis, &b[0], s);
+                    adjoint(self.axis, &b[1], d);
+                }
+            }
+            for (s, d) in us.into_iter().zip(ud).take(m) {
+                self.first(s, d);
+            }
+        }
+    }
+
+    /// The first jerk's constant, added after the recursion.
+    fn first(&self, us: &mut [f64], ud: &mut [f64]) {
+        if let (Some(a), Some(b)) = (us.first_mut(), ud.first_mut()) {
+            *a += self.c0[0];
+            *b += self.c0[1];
+        }
+    }
+}
+
+/// The columns of `m`, as slices.
+fn cols(m: &Mat<f64>) -> impl Iterator<Item = &[f64]> {
+    m.as_ref().col_iter().map(|c| {
+        c.try_as_col_major()
+            .expect("a Mat's columns are contiguous")
+            .as_slice()
+    })
+}
+
+/// The columns of `m`, as mutable slices.
+fn cols_mut(m: &mut Mat<f64>) -> impl Iterator<Item = &mut [f64]> {
+    m.as_mut().col_iter_mut().map(|c| {
+        c.try_as_col_major_mut()
+            .expect("a Mat's columns are contiguous")
+            .as_slice_mut()
+    })
 }
 
 /// A sampled low-speed path `d(s)` on the grid: `d`, `d′`, `d″` at
@@ -1207,6 +1310,32 @@ fn adjoint(axis: &Axis, b: &[f64], out: &mut [f64]) {
     }
 }
 
+/// [`adjoint`] of [`LANES`] columns at once, step by step: the same
+/// operations per column (the same bits), the recursions interleaved as in
+/// [`simulate_lanes`].
+fn adjoint_lanes(axis: &Axis, b: [&[f64]; LANES], out: &mut [&mut [f64]; LANES]) {
+    let n = out[0].len();
+    assert!(
+        out.iter().all(|c| c.len() == n) && b.iter().all(|c| c.len() >= 3 * (n + 1)),
+        "columns of one batch"
+    );
+    let (a, bb) = (&axis.a, &axis.b);
+    let mut lam = b.map(|b| [b[3 * n], b[3 * n + 1], b[3 * n + 2]]);
+    for k in (0..n).rev() {
+        for ((l, bc), oc) in lam.iter_mut().zip(&b).zip(out.iter_mut()) {
+            oc[k] = -(bb[0] * l[0] + bb[1] * l[1] + bb[2] * l[2]);
+            if k > 0 {
+                let o = 3 * k;
+                *l = [
+                    bc[o] + a[0][0] * l[0],
+                    bc[o + 1] + a[0][1] * l[0] + a[1][1] * l[1],
+                    bc[o + 2] + a[0][2] * l[0] + a[1][2] * l[1] + a[2][2] * l[2],
+                ];
+            }
+        }
+    }
+}
+
 /// Stacked states `x = [x_0; …; x_N]` of one axis from `x0` and the jerks.
 fn simulate(axis: &Axis, x0: [f64; 3], u: &[f64], x: &mut [f64]) {
     let mut s = x0;
@@ -1214,6 +1343,63 @@ fn simulate(axis: &Axis, x0: [f64; 3], u: &[f64], x: &mut [f64]) {
     for (k, uk) in u.iter().enumerate() {
         s = axis.step(s, *uk);
         x[3 * (k + 1)..3 * (k + 2)].copy_from_slice(&s);
+    }
+}
+
+/// [`simulate`] of `LANES` columns at once, step by step: the same
+/// operations per column (so the same bits), with the columns' recursions
+/// interleaved. One column's recursion is a chain of dependent
+/// multiply-adds, so the core waits on each step; independent columns
+/// fill those waits.
+fn simulate_lanes(axis: &Axis, x0: [f64; 3], u: [&[f64]; LANES], mut x: [&mut [f64]; LANES]) {
+    let n = u[0].len();
+    assert!(
+        u.iter().all(|c| c.len() == n) && x.iter().all(|c| c.len() >= 3 * (n + 1)),
+        "columns of one batch"
+    );
+    let mut s = [x0; LANES];
+    for (xc, sc) in x.iter_mut().zip(&s) {
+        xc[..3].copy_from_slice(sc);
+    }
+    for k in 0..n {
+        for ((sc, uc), xc) in s.iter_mut().zip(&u).zip(x.iter_mut()) {
+            *sc = axis.step(*sc, uc[k]);
+            xc[3 * (k + 1)..3 * (k + 2)].copy_from_slice(sc);
+        }
+    }
+}
+
+/// Columns interleaved by [`simulate_lanes`].
+const LANES: usize = 4;
+
+/// [`simulate`] of every column pair `(u[i], x[i])`, [`LANES`] at a time.
+fn simulate_all<'a>(
+    axis: &Axis,
+    x0: [f64; 3],
+    u: impl IntoIterator<Item = &'a [f64]>,
+    x: impl IntoIterator<Item = &'a mut [f64]>,
+) {
+    let mut u = u.into_iter();
+    let mut x = x.into_iter();
+    loop {
+        let mut us: [&[f64]; LANES] = [&[]; LANES];
+        let mut xs: [&mut [f64]; LANES] = Default::default();
+        let mut m = 0;
+        while m < LANES {
+            let (Some(uc), Some(xc)) = (u.next(), x.next()) else {
+                break;
+            };
+            (us[m], xs[m]) = (uc, xc);
+            m += 1;
+        }
+        if m == LANES {
+            simulate_lanes(axis, x0, us, xs);
+        } else {
+            for (uc, xc) in us.into_iter().zip(xs).take(m) {
+                simulate(axis, x0, uc, xc);
+            }
+            return;
+        }
     }
 }
 
@@ -1370,5 +1556,62 @@ mod tests {
                 + (0..n).map(|j| cond.g[(i, j)] * u[j]).sum::<f64>();
             assert_relative_eq!(*xi, dense, epsilon = 1e-12);
         }
+    }
+
+    /// The interleaved recursions are the one-column ones, bit for bit, for
+    /// every count of columns (full groups of `LANES` and the rest), and
+    /// `picked` walks the chosen columns in order.
+    #[test]
+    fn interleaved_recursions_match_one_column_at_a_time_bit_for_bit() {
+        let axis = Axis::new(0.1);
+        let n = 30;
+        let x0 = [0.3, -1.1, 0.45];
+        for count in 0..=2 * LANES + 1 {
+            let u: Vec<Vec<f64>> = (0..count)
+                .map(|c| {
+                    (0..n)
+                        .map(|k| ((k * 7 + c * 13) as f64 * 0.31).sin())
+                        .collect()
+                })
+                .collect();
+            let b: Vec<Vec<f64>> = (0..count)
+                .map(|c| {
+                    (0..3 * (n + 1))
+                        .map(|i| ((i + 5 * c) as f64 * 0.23).cos())
+                        .collect()
+                })
+                .collect();
+            let mut x = vec![vec![0.0; 3 * (n + 1)]; count];
+            simulate_all(
+                &axis,
+                x0,
+                u.iter().map(Vec::as_slice),
+                x.iter_mut().map(Vec::as_mut_slice),
+            );
+            for (uc, xc) in u.iter().zip(&x) {
+                let mut one = vec![0.0; 3 * (n + 1)];
+                simulate(&axis, x0, uc, &mut one);
+                assert!(one.iter().zip(xc).all(|(a, b)| a.to_bits() == b.to_bits()));
+            }
+            for group in b.chunks_exact(LANES) {
+                let mut out = vec![vec![0.0; n]; LANES];
+                let mut lanes: [&mut [f64]; LANES] = Default::default();
+                for (l, o) in lanes.iter_mut().zip(&mut out) {
+                    *l = o;
+                }
+                adjoint_lanes(
+                    &axis,
+                    std::array::from_fn(|c| group[c].as_slice()),
+                    &mut lanes,
+                );
+                for (bc, oc) in group.iter().zip(&out) {
+                    let mut one = vec![0.0; n];
+                    adjoint(&axis, bc, &mut one);
+                    assert!(one.iter().zip(oc).all(|(a, b)| a.to_bits() == b.to_bits()));
+                }
+            }
+        }
+        let chosen: Vec<usize> = picked(10..20, &[0, 3, 4, 9]).collect();
+        assert_eq!(chosen, [10, 13, 14, 19]);
     }
 }
