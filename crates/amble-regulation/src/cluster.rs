@@ -312,6 +312,9 @@ impl Regulator {
                 let s1 = s_ref + off_s;
                 let es = if a_s > 0.0 { off_s / a_s } else { 0.0 };
                 let (cr, cl) = input.corridor.bounds(s1);
+                // the longitudinal quintic's speed check depends on `s1` (and
+                // the horizon) alone: once per row, when a point first needs it
+                let mut row_speed_ok = None;
                 let js = if gap_d > 0.0 { 0..cfg.n_d } else { hd..hd + 1 };
                 for j in js {
                     counts.lattice += 1;
@@ -336,8 +339,10 @@ impl Regulator {
                     }
                     let eta =
                         regulate_eta([s_d_nat, 0.0, 0.0, 0.0], eta_ref, cfg.lambda_ep, cfg.w_ep);
-                    let speed_ok = Quintic::new([x0.s, v0, x0.s_dd], [s1, eta[0], eta[1]], t)
-                        .is_ok_and(|q| quintic_min_speed(&q.coef(), t) >= -SPEED_TOL);
+                    let speed_ok = *row_speed_ok.get_or_insert_with(|| {
+                        Quintic::new([x0.s, v0, x0.s_dd], [s1, eta[0], eta[1]], t)
+                            .is_ok_and(|q| quintic_min_speed(&q.coef(), t) >= -SPEED_TOL)
+                    });
                     if !speed_ok {
                         counts.impossible_speed += 1;
                         continue;
