@@ -147,6 +147,11 @@ struct CrowdRow {
     cycle_ms_max: f64,
     /// p99 / median.
     p99_over_median: f64,
+    /// The same ratio over the states' own medians (each state's median
+    /// of its repetitions): the planner's variation from state to state,
+    /// with the host's interruptions of single cycles left out. Reported
+    /// beside `p99_over_median`, which is the figure issue 16 bounds.
+    state_p99_over_median: f64,
     /// Median / the same method's free-walkway median.
     ratio_to_free: f64,
     stages_us_median: Stages,
@@ -353,6 +358,10 @@ fn crowd_rows(root: &Path, stride: usize, reps: usize) -> Result<Vec<CrowdRow>> 
             let picked: Vec<&Case> = cases.iter().step_by(stride).collect();
             let cfg = PlannerConfig::for_method(method);
             let (mut ms, stages) = time_walker_cases(&sc, &cfg, &picked, reps)?;
+            // `ms` is state by state (`reps` each) until sorted below
+            let mut per_state: Vec<f64> =
+                ms.chunks(reps).map(|c| median(&mut c.to_vec())).collect();
+            let state_ratio = quantile(&mut per_state, 0.99) / median(&mut per_state);
             let med = median(&mut ms);
             if agents == 0 {
                 free_median = med;
@@ -370,11 +379,12 @@ fn crowd_rows(root: &Path, stride: usize, reps: usize) -> Result<Vec<CrowdRow>> 
                 cycle_ms_p99: p99,
                 cycle_ms_max: quantile(&mut ms, 1.0),
                 p99_over_median: p99 / med,
+                state_p99_over_median: state_ratio,
                 ratio_to_free: med / free_median,
                 stages_us_median: stage_medians(&stages),
             };
             eprintln!(
-                "{:>8} {:<16} {:>2} agents ({} states, {:.0} within 15 m): median {:.3} ms, p99 {:.3} ms ({:.2}x median), {:.2}x free walkway",
+                "{:>8} {:<16} {:>2} agents ({} states, {:.0} within 15 m): median {:.3} ms, p99 {:.3} ms ({:.2}x median; states' medians {:.2}x), {:.2}x free walkway",
                 r.method,
                 r.scenario,
                 r.agents,
@@ -383,6 +393,7 @@ fn crowd_rows(root: &Path, stride: usize, reps: usize) -> Result<Vec<CrowdRow>> 
                 r.cycle_ms_median,
                 r.cycle_ms_p99,
                 r.p99_over_median,
+                r.state_p99_over_median,
                 r.ratio_to_free
             );
             rows.push(r);
@@ -955,11 +966,11 @@ fn markdown(r: &Report) -> String {
         }
     }
     if !r.crowd.is_empty() {
-        s.push_str("\nCrowd walkways (walker, default configuration, one thread): recorded closed-loop states replanned after a warm-up cycle.\n\n| method | scenario | agents | agents within 15 m (median) | cycles | median ms | p99 ms | p99 / median | median / free walkway |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        s.push_str("\nCrowd walkways (walker, default configuration, one thread): recorded closed-loop states replanned after a warm-up cycle.\n\n| method | scenario | agents | agents within 15 m (median) | cycles | median ms | p99 ms | p99 / median | p99 / median of the states' medians | median / free walkway |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for c in &r.crowd {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {:.0} | {} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                "| {} | {} | {} | {:.0} | {} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} |",
                 c.method,
                 c.scenario,
                 c.agents,
@@ -968,6 +979,7 @@ fn markdown(r: &Report) -> String {
                 c.cycle_ms_median,
                 c.cycle_ms_p99,
                 c.p99_over_median,
+                c.state_p99_over_median,
                 c.ratio_to_free
             );
         }
