@@ -323,7 +323,11 @@ fn record_walker(sc: &Scenario, method: Method, max_steps: usize) -> Result<Vec<
     Ok(cases)
 }
 
-/// Like [`time_cases`] with the walker.
+/// Like [`time_cases`] with the walker, in `reps` passes over the states:
+/// each timed cycle follows a warm-up cycle of its own state, so a stretch
+/// of host load falls on one repetition of several states rather than on
+/// every repetition of one (and the states' medians leave it out). The
+/// times come back state by state, `reps` each.
 fn time_walker_cases(
     sc: &Scenario,
     config: &PlannerConfig,
@@ -332,14 +336,15 @@ fn time_walker_cases(
 ) -> Result<(Vec<f64>, Vec<StageTiming>)> {
     let mut planner = Planner::new(config.clone(), amble::device::bundled_walker())?;
     let mut out = Plan::default();
-    let (mut ms, mut stages) = (Vec::new(), Vec::new());
-    for case in cases {
-        planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
-        for _ in 0..reps {
+    let mut ms = vec![f64::NAN; cases.len() * reps];
+    let mut stages = vec![StageTiming::default(); cases.len() * reps];
+    for rep in 0..reps {
+        for (i, case) in cases.iter().enumerate() {
+            planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
             let t = Instant::now();
             planner.plan_into(&case.state, &sc.world, case.previous.as_ref(), &mut out)?;
-            ms.push(t.elapsed().as_secs_f64() * 1e3);
-            stages.push(out.timing);
+            ms[i * reps + rep] = t.elapsed().as_secs_f64() * 1e3;
+            stages[i * reps + rep] = out.timing;
         }
     }
     Ok((ms, stages))
@@ -966,7 +971,7 @@ fn markdown(r: &Report) -> String {
         }
     }
     if !r.crowd.is_empty() {
-        s.push_str("\nCrowd walkways (walker, default configuration, one thread): recorded closed-loop states replanned after a warm-up cycle.\n\n| method | scenario | agents | agents within 15 m (median) | cycles | median ms | p99 ms | p99 / median | p99 / median of the states' medians | median / free walkway |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        s.push_str("\nCrowd walkways (walker, default configuration, one thread): recorded closed-loop states, each timed cycle after a warm-up cycle of its state, in passes over the states.\n\n| method | scenario | agents | agents within 15 m (median) | cycles | median ms | p99 ms | p99 / median | p99 / median of the states' medians | median / free walkway |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for c in &r.crowd {
             let _ = writeln!(
                 s,
