@@ -64,7 +64,7 @@ struct Scratch {
     ud: Mat<f64>,
     /// `σ²_k` of the current solve.
     sigma2: Vec<f64>,
-    /// Free responses `F ξ_0` and one column's linear term, per axis.
+    /// Free responses `F ξ_0`, per axis.
     fs: Vec<f64>,
     fd: Vec<f64>,
     /// Linear terms of [`LANES`] columns, per axis.
