@@ -539,6 +539,19 @@ impl Refiner {
         b.cache.invalidate();
         let mut score_cache = std::mem::take(&mut scratch.score_cache);
         score_cache.invalidate();
+        let score =
+            |scratch: &Scratch, terms: &mut Vec<ObjectiveTerms>, how, cache: &mut LongCache| {
+                score_into(
+                    problem,
+                    targets,
+                    sampled_ref,
+                    first,
+                    scratch,
+                    terms,
+                    how,
+                    cache,
+                );
+            };
         // Screening. Before the refinement (`refine_best`): `J` of every
         // candidate as sampled, and only the best are refined; the others
         // keep their rows and that `J`. After the first pass
@@ -562,16 +575,10 @@ impl Refiner {
                     ud[k] = batch.d_ddd[i];
                 }
             }
-            score_into(
-                problem,
-                targets,
-                sampled_ref,
-                first,
-                scratch,
-                terms,
-                *parallel,
-                &mut score_cache,
-            );
+            let how = Scoring::All {
+                parallel: *parallel,
+            };
+            score(scratch, terms, how, &mut score_cache);
             select_best(terms, config.refine_best, &mut scratch.active);
             scratch.refined.clone_from(&scratch.active);
             subset = true;
@@ -583,30 +590,15 @@ impl Refiner {
                 && config.relinearise_best < width
                 && !keep_path
             {
+                score(
+                    scratch,
+                    terms,
+                    Scoring::new(subset, *parallel),
+                    &mut score_cache,
+                );
                 if subset {
-                    for &j in &scratch.active {
-                        terms[j] = score_one(
-                            problem,
-                            targets,
-                            sampled_ref,
-                            first,
-                            scratch,
-                            j,
-                            &mut score_cache,
-                        );
-                    }
                     keep_best(terms, config.relinearise_best, &mut scratch.active);
                 } else {
-                    score_into(
-                        problem,
-                        targets,
-                        sampled_ref,
-                        first,
-                        scratch,
-                        terms,
-                        *parallel,
-                        &mut score_cache,
-                    );
                     select_best(terms, config.relinearise_best, &mut scratch.active);
                 }
                 subset = true;
@@ -705,31 +697,13 @@ impl Refiner {
             let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
             write_row(batch, first + j, xs, xd, us, ud);
         }
-        if subset {
-            // the terms scored before stand for the others
-            for &j in &scratch.active {
-                terms[j] = score_one(
-                    problem,
-                    targets,
-                    sampled,
-                    first,
-                    scratch,
-                    j,
-                    &mut score_cache,
-                );
-            }
-        } else {
-            score_into(
-                problem,
-                targets,
-                sampled,
-                first,
-                scratch,
-                terms,
-                *parallel,
-                &mut score_cache,
-            );
-        }
+        // with a subset, the terms scored before stand for the others
+        score(
+            scratch,
+            terms,
+            Scoring::new(subset, *parallel),
+            &mut score_cache,
+        );
         scratch.score_cache = score_cache;
         Ok(refactored)
     }
@@ -908,27 +882,29 @@ impl Refiner {
     }
 }
 
-/// `J` and its terms of column `j` (candidate `first + j`) at the iterate,
-/// with the longitudinal environment of the column scored before in
-/// `cache`.
-fn score_one<E: Environment + ?Sized>(
-    problem: &Problem<'_, E>,
-    targets: &[TerminalTarget],
-    sampled: &Sampled,
-    first: usize,
-    scratch: &Scratch,
-    j: usize,
-    cache: &mut LongCache,
-) -> ObjectiveTerms {
-    let n1 = problem.sigma2.len();
-    let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
-    let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
-    let (ps, pd) = sampled.get(first + j, n1).expect("stored by solve_with");
-    problem.terms(&targets[j], ps, pd, xs, xd, us, ud, Some(cache))
+/// Which columns [`score_into`] scores.
+#[derive(Clone, Copy)]
+enum Scoring {
+    /// Every column, `terms` replaced; on the current rayon pool if
+    /// `parallel` (each column alone: the same result).
+    All { parallel: bool },
+    /// The columns of `scratch.active` only, in order; the others keep
+    /// their terms.
+    Active,
 }
 
-/// The terms of every column into `terms` (replaced), on the current rayon
-/// pool if `parallel` (each column alone: the same result).
+impl Scoring {
+    /// `Active` on a subset, else `All`.
+    fn new(subset: bool, parallel: bool) -> Self {
+        if subset {
+            Self::Active
+        } else {
+            Self::All { parallel }
+        }
+    }
+}
+
+/// The terms of the columns `how` names into `terms`.
 #[expect(clippy::too_many_arguments, reason = "one solve's pieces")]
 fn score_into<E: Environment + ?Sized>(
     problem: &Problem<'_, E>,
@@ -937,23 +913,38 @@ fn score_into<E: Environment + ?Sized>(
     first: usize,
     scratch: &Scratch,
     terms: &mut Vec<ObjectiveTerms>,
-    parallel: bool,
+    how: Scoring,
     cache: &mut LongCache,
 ) {
+    let n1 = problem.sigma2.len();
+    // `J` and its terms of column `j` (candidate `first + j`) at the
+    // iterate, with the longitudinal environment of the column scored
+    // before in `cache`
+    let one = |j: usize, cache: &mut LongCache| {
+        let (xs, xd) = (scratch.xs.col_as_slice(j), scratch.xd.col_as_slice(j));
+        let (us, ud) = (scratch.us.col_as_slice(j), scratch.ud.col_as_slice(j));
+        let (ps, pd) = sampled.get(first + j, n1).expect("stored by solve_with");
+        problem.terms(&targets[j], ps, pd, xs, xd, us, ud, Some(cache))
+    };
     let count = targets.len();
-    terms.clear();
-    if parallel {
-        terms.resize(count, ObjectiveTerms::default());
-        terms
-            .par_iter_mut()
-            .enumerate()
-            .for_each_init(LongCache::default, |cache, (j, t)| {
-                *t = score_one(problem, targets, sampled, first, scratch, j, cache);
-            });
-    } else {
-        terms.extend(
-            (0..count).map(|j| score_one(problem, targets, sampled, first, scratch, j, cache)),
-        );
+    match how {
+        Scoring::Active => {
+            for &j in &scratch.active {
+                terms[j] = one(j, cache);
+            }
+        }
+        Scoring::All { parallel: true } => {
+            terms.clear();
+            terms.resize(count, ObjectiveTerms::default());
+            terms
+                .par_iter_mut()
+                .enumerate()
+                .for_each_init(LongCache::default, |cache, (j, t)| *t = one(j, cache));
+        }
+        Scoring::All { parallel: false } => {
+            terms.clear();
+            terms.extend((0..count).map(|j| one(j, cache)));
+        }
     }
 }
 
