@@ -862,28 +862,22 @@ mod tests {
         /// cache holds and a row that does not start at 0.
         #[test]
         fn vector_heading_offsets_match_libm(
-            ns in 1usize..=FRAME_CACHE,
-            seed in any::<u64>(),
+            // per sample: κr, d, ḋ, ṡ, d′
+            samples in prop::collection::vec(
+                (-0.2..0.2f64, -2.0..2.0f64, -1.0..1.0f64, 0.0..3.0f64, -1.0..1.0f64),
+                1..=FRAME_CACHE,
+            ),
             high in any::<bool>(),
         ) {
+            let ns = samples.len();
             let mut b = CandidateBatch::default();
             b.resize(2, ns);
-            let mut x = seed | 1;
-            let mut r = move || {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                (x >> 11) as f64 / (1u64 << 53) as f64
-            };
             let base = ns;
             let mut frames = vec![Frame::ZERO; ns];
-            for (j, fr) in frames.iter_mut().enumerate() {
+            for (j, (fr, &(kappa, d, d_d, s_d, d_p))) in frames.iter_mut().zip(&samples).enumerate() {
                 let k = base + j;
-                fr.r.kappa = (r() - 0.5) * 0.4;
-                b.d[k] = (r() - 0.5) * 4.0;
-                b.d_d[k] = (r() - 0.5) * 2.0;
-                b.s_d[k] = r() * 3.0;
-                b.d_p[k] = (r() - 0.5) * 2.0;
+                fr.r.kappa = kappa;
+                (b.d[k], b.d_d[k], b.s_d[k], b.d_p[k]) = (d, d_d, s_d, d_p);
             }
             let mode = if high { LateralMode::HighSpeed } else { LateralMode::LowSpeed };
             let mut out = vec![f64::NAN; ns];

@@ -511,13 +511,13 @@ fn screening_before_the_refinement_refines_the_best_as_sampled_and_keeps_the_res
                 // refined as when every candidate is
                 assert!(close(&got, &common::row_values(&all, c)), "candidate {c}");
                 let want = all_terms[c].total;
-                assert!((screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()));
+                assert!(close(&[screened_terms[c].total], &[want]), "candidate {c}");
             } else {
                 // the row as sampled, bit for bit, and its J there
                 assert_eq!(got, common::row_values(b0, c), "candidate {c}");
                 let want = as_sampled[c];
                 assert!(
-                    (screened_terms[c].total - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                    close(&[screened_terms[c].total], &[want]),
                     "candidate {c}: {} vs {want}",
                     screened_terms[c].total
                 );
